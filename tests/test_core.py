@@ -258,3 +258,58 @@ def test_modes_keep_conjugate_pairs_and_use_every_eigenvalue_once(bs):
             assert mode.damped_frequency == pytest.approx(abs(l1.imag) / (2 * np.pi), rel=1e-12)
         else:             # an overdamped mode: two real roots, zeta >= 1
             assert mode.damping_ratio >= 1 and mode.damped_frequency == 0
+
+
+def test_exercise_check_accepts_any_real_number(capsys):
+    expected = 0.3 * 2 * math.sqrt(29000 * 260)
+    assert check(0.3 * 2 * sm.sqrt(29000 * 260), expected, rtol=1e-9) is True
+    assert check(sm.Rational(3, 2), 1.5, rtol=1e-12) is True
+    assert check(np.float32(1.5), 1.5, rtol=1e-6) is True
+    assert check(np.int64(3), 3.0, rtol=1e-12) is True
+    assert check(np.array(2.0), 2.0, rtol=1e-12) is True
+    assert check(sm.Symbol("k") * 2, 2.0) is False
+    assert "still contains the symbol(s) k" in capsys.readouterr().out
+    assert check(sm.I + 1, 1.0) is False
+    assert "complex" in capsys.readouterr().out
+    assert check("0,5", 0.5) is False
+    assert "comma" in capsys.readouterr().out
+    assert check(True, 1.0) is False
+    with pytest.raises(ValueError, match="expected value"):
+        check(1.0, math.nan)
+    with pytest.raises(ValueError, match=r"rtol = 0 \[-\]"):
+        check(1.0, 1.0, rtol=0)
+
+
+def test_exercise_check_logs_what_it_expects_for_the_leak_test(tmp_path, monkeypatch, capsys):
+    log = tmp_path / "checks.jsonl"
+    monkeypatch.setenv("SUSPENSION_CHECK_LOG", str(log))
+    check(None, sm.sqrt(2), rtol=0.02)
+    entry = json.loads(log.read_text())
+    assert entry["expected"] == pytest.approx(math.sqrt(2), rel=1e-15)
+    assert entry["rtol"] == 0.02
+
+
+@pytest.mark.parametrize("bs", [0.0, 900.0, 2100.0, 4150.0, 8000.0])
+def test_mode_frequencies_agree_with_lesson_01(bs):
+    # f_d = f_p sqrt(1 - zeta^2) for every underdamped mode, f_p = |lambda| / 2 pi.
+    for car in (suspension.QuarterCar.seed().replace(bs=bs),
+                suspension.HalfCar.seed().replace(Cdf=bs, Cdr=bs)):
+        for mode in car.modes():
+            l1, l2 = mode.eigenvalues
+            assert mode.pole_frequency == pytest.approx(
+                math.sqrt(abs((l1 * l2).real)) / (2 * math.pi), rel=1e-12)
+            if mode.damping_ratio < 1:
+                assert mode.pole_frequency == pytest.approx(abs(l1) / (2 * math.pi), rel=1e-12)
+                assert mode.damped_frequency == pytest.approx(
+                    mode.pole_frequency * math.sqrt(1 - mode.damping_ratio ** 2), rel=1e-9)
+        if bs == 0.0:  # undamped: the pole is the undamped natural frequency
+            for mode in car.modes():
+                assert mode.pole_frequency == pytest.approx(mode.natural_frequency, rel=1e-9)
+
+
+def test_one_mass_mode_pole_frequency_is_the_natural_frequency():
+    osc = suspension.Oscillator(m=250.0, k=18000.0, b=1500.0)
+    (mode,) = osc.modes()
+    assert mode.pole_frequency == pytest.approx(osc.wn / (2 * math.pi), rel=1e-12)
+    assert mode.natural_frequency == pytest.approx(osc.wn / (2 * math.pi), rel=1e-12)
+    assert mode.damped_frequency == pytest.approx(osc.wd / (2 * math.pi), rel=1e-9)

@@ -241,8 +241,8 @@ def test_dynamic_index_one_decouples_front_and_rear():
     for name in ("Zb", "theta"):
         assert np.max(np.abs(res[name] - soft[name])) < 1e-12 * np.max(np.abs(res[name]))
     # In the modes: each body mode keeps one axle still.
-    centres = sorted(SEED.pitch_centre(m) for m in SEED.modes()[:2])
-    assert centres == pytest.approx([-SEED.b, SEED.a], rel=1e-9)
+    centers = sorted(SEED.pitch_center(m) for m in SEED.modes()[:2])
+    assert centers == pytest.approx([-SEED.b, SEED.a], rel=1e-9)
     # Away from index 1 both corners move.
     other = SEED.replace(Iyy=0.8 * SEED.Iyy).simulate(roads.step(0.15), t_end=3.0, dt=1e-2)
     assert np.max(np.abs(other["Zsr"])) > 1e-3

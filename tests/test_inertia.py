@@ -122,7 +122,7 @@ def test_report_printed_sprung_masses_are_not_the_load_split():
     assert abs(Mf - v["Msf"]) > 5.0 and abs(Mr - v["Msr"]) > 100.0
 
 
-# -- centre of percussion: Newton-Euler ------------------------------------------
+# -- center of percussion: Newton-Euler ------------------------------------------
 def newton_euler_rear_acceleration():
     """Vertical acceleration of the rear axle point from Newton-Euler, by vectors.
 

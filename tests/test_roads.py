@@ -10,7 +10,7 @@ from suspension import roads
 from suspension.half_car import HalfCar
 
 
-# --- the lead's time profiles keep their behaviour ------------------------------
+# --- the lead's time profiles keep their behavior ------------------------------
 def test_time_step_and_delay_unchanged():
     s = roads.step(0.1, t0=0.5)
     np.testing.assert_array_equal(s(np.array([0.0, 0.49, 0.5, 2.0])), [0, 0, 0.1, 0.1])

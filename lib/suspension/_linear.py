@@ -107,22 +107,31 @@ def extract_matrices(d: Derivation) -> Matrices:
 class Mode(NamedTuple):
     """One vibration mode of a linear model.
 
-    natural_frequency  undamped natural frequency [Hz] (from K and M)
-    damping_ratio      [-], -(l1 + l2) / (2 sqrt(l1 l2)) of the mode's two
-                       eigenvalues l1, l2 (>= 1: it no longer oscillates)
-    damped_frequency   [Hz], imaginary part of the eigenvalue / 2 pi (0 if overdamped)
+    natural_frequency  undamped natural frequency [Hz], from K and M alone
+                       (the damper taken out)
+    pole_frequency     [Hz], |lambda| / 2 pi of the mode's eigenvalue pair
+                       lambda = -zeta w_p +- i w_p sqrt(1 - zeta^2)
+                       (python-control's ``damp()`` convention); for an
+                       overdamped mode sqrt(lambda1 lambda2) / 2 pi
+    damping_ratio      [-], -(lambda1 + lambda2) / (2 sqrt(lambda1 lambda2)) of
+                       the pair (>= 1: the mode no longer oscillates)
+    damped_frequency   [Hz], imaginary part of the eigenvalue / 2 pi (0 if
+                       overdamped); always pole_frequency sqrt(1 - zeta^2)
 
-    A conjugate eigenvalue pair is matched to the undamped mode its shape most
-    resembles; real eigenvalues (overdamped motion) go two by two to the modes
-    left over. With damping that is not proportional to M and K the damped
-    frequency can differ from natural_frequency sqrt(1 - zeta^2), and a strong
-    damper between two masses can even raise it (it locks them together).
+    The three frequencies are those of lesson 01's one-mass oscillator, where
+    pole_frequency equals natural_frequency. With more masses and damping that
+    is not proportional to M and K the damper also shifts the pole, so
+    pole_frequency differs from natural_frequency; a strong damper between two
+    masses can even raise it (it locks them together). A conjugate eigenvalue
+    pair is matched to the undamped mode its shape most resembles; real
+    eigenvalues (overdamped motion) go two by two to the modes left over.
     shape              undamped mode shape, ``{coordinate: amplitude}``,
                        largest amplitude +1 (SI units of each coordinate)
     eigenvalues        the two state-space eigenvalues of this mode [1/s]
     """
 
     natural_frequency: float
+    pole_frequency: float
     damping_ratio: float
     damped_frequency: float
     shape: dict
@@ -137,7 +146,7 @@ def sample_road(name: str, road: Callable, t: np.ndarray) -> np.ndarray:
     values = np.asarray(road(t), dtype=float)
     if values.shape != t.shape:
         raise ValueError(f"road {name} returned shape {values.shape} for times of shape "
-                         f"{t.shape}; a road profile must be vectorised (use np.full_like "
+                         f"{t.shape}; a road profile must be vectorized (use np.full_like "
                          f"for a constant height)")
     bad = ~np.isfinite(values)
     if bad.any():
@@ -196,8 +205,8 @@ class LinearModel(Model):
         return M.copy(), C.copy(), K.copy()
 
     def input_matrices(self):
-        """Numeric ``(Fu, Fud, G)``: generalized force per metre of road, per
-        metre per second of road rate, and per m/s^2 of gravity."""
+        """Numeric ``(Fu, Fud, G)``: generalized force per meter of road, per
+        meter per second of road rate, and per m/s^2 of gravity."""
         Fu, Fud, G = self._numeric()[3:]
         return Fu.copy(), Fud.copy(), G.copy()
 
@@ -290,6 +299,7 @@ class LinearModel(Model):
             shape_vec = phi[:, i] / phi[np.argmax(np.abs(phi[:, i])), i]
             modes.append(Mode(
                 natural_frequency=float(np.sqrt(max(w2[i], 0.0)) / (2 * np.pi)),
+                pole_frequency=float(wn_eq / (2 * np.pi)),
                 damping_ratio=zeta if abs(zeta) > 1e-14 else 0.0,
                 damped_frequency=float(np.max(np.abs(pair.imag)) / (2 * np.pi)),
                 shape=dict(zip(self.coordinates, shape_vec.tolist())),

@@ -11,7 +11,7 @@
         ~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~~   road
               |<----------- b ----------->|<------ a ----->|
 
-The drawing is in metres, x forward (to the right), the centre of gravity at
+The drawing is in meters, x forward (to the right), the center of gravity at
 x = 0, the front axle at x = a and the rear axle at x = -b. Vertical motions are
 drawn from the static equilibrium position, multiplied by ``scale`` (1: true
 size; mode shapes use a larger one). The body is drawn through the two corner
@@ -53,7 +53,7 @@ class Layout:
     """Sizes of the drawing [m] (appearance only; the physics is in the model).
 
     wheel_radius   radius of the drawn wheels [m]
-    ride           static height of the suspension mounts above the wheel centres [m]
+    ride           static height of the suspension mounts above the wheel centers [m]
     overhang_front, overhang_rear   body length ahead of the front / behind the rear axle [m]
     mount_offset   horizontal distance of spring and damper from the axle [m]
     """
@@ -73,7 +73,7 @@ class HalfCarDrawing:
     scale   factor on every vertical displacement (body, wheels, road) [-]
     layout  a :class:`Layout` (sizes of the drawing)
     road_span  ``(x_min, x_max)`` [m] of the road drawn when it is a profile
-    color, alpha  body colour and opacity; show_road, show_text, show_axes  what to draw
+    color, alpha  body color and opacity; show_road, show_text, show_axes  what to draw
     """
 
     def __init__(self, car, ax, *, scale: float = 1.0, layout: Layout | None = None,
@@ -141,7 +141,7 @@ class HalfCarDrawing:
         """Place every artist for one state; returns the artists (for blitting).
 
         Zsf, Zsr  body corners above the front and rear axle [m]
-        Zuf, Zur  wheel centres [m];  Zb  centre of gravity [m] (marker; default
+        Zuf, Zur  wheel centers [m];  Zb  center of gravity [m] (marker; default
                   from the corners); Hf, Hr  road under the wheels [m], drawn as
                   pads unless ``road`` = ``(x [m], height [m])`` arrays is given
         wheel_angle  wheel rotation [rad] (spokes), text  caption
@@ -289,7 +289,7 @@ def mode_result(car, mode, amplitude: float = 0.1, samples: int = 41):
     """One period of free undamped motion in ``mode``, as a result the drawing takes.
 
     mode       a ``Mode`` of ``car.modes()``; amplitude  largest displacement
-               of the shape [m] (the shape is normalised to a largest entry of 1)
+               of the shape [m] (the shape is normalized to a largest entry of 1)
     Returns a ``SimulationResult`` over one period (t [s]) with Zb, theta, Zuf,
     Zur, the corners Zsf = Zb + a theta and Zsr = Zb - b theta (small angles,
     as in the linear model the modes come from), and Hf = Hr = 0.
@@ -369,7 +369,7 @@ def _arrow(ax, tail, tip, label, color, offset=(0.05, 0.0), ha="left", **kw):
 def draw_free_body_diagrams(axes) -> None:
     """The three free bodies of the half car, drawn on ``axes`` = (body, front wheel, rear wheel).
 
-    Body: weight Mb g at the centre of gravity, the suspension forces Ff and Fr
+    Body: weight Mb g at the center of gravity, the suspension forces Ff and Fr
     (up positive, on the body) at the mounts a ahead of and b behind it; the
     coordinates Zb (up) and theta (nose up). Wheels: their weights, the
     reactions -Ff and -Fr of the suspension, the tire forces Ftf and Ftr, the

@@ -61,7 +61,7 @@ from ._model import check_value, parameter
 from .results import FrequencyResponse, SimulationResult
 from .roads import DistanceProfile, delayed
 
-__all__ = ["HalfCar", "GRAVITY", "linearise"]
+__all__ = ["HalfCar", "GRAVITY", "linearize"]
 
 #: Gravitational acceleration used by ``simulate(gravity=True)`` [m/s^2] (the report's g).
 GRAVITY = 9.81
@@ -74,9 +74,9 @@ class HalfCar(LinearModel):
     """Half car (bicycle model): body bounce and pitch, two wheels.
 
         Mb   body (sprung) mass [kg]
-        Iyy  body pitch moment of inertia about the centre of gravity [kg m^2]
-        a    distance of the front axle ahead of the centre of gravity [m]
-        b    distance of the rear axle behind the centre of gravity [m]
+        Iyy  body pitch moment of inertia about the center of gravity [kg m^2]
+        a    distance of the front axle ahead of the center of gravity [m]
+        b    distance of the rear axle behind the center of gravity [m]
         Muf  front unsprung mass [kg]          Mur  rear unsprung mass [kg]
         Ksf  front suspension stiffness [N/m]  Ksr  rear suspension stiffness [N/m]
         Cdf  front suspension damping [N s/m]  Cdr  rear suspension damping [N s/m]
@@ -86,7 +86,7 @@ class HalfCar(LinearModel):
     ``HalfCar.seed()`` is the car of the report's section 4.1
     (``data/half_car.json``; the report's single Kt = 180000 N/m for both tires).
 
-    Coordinates ``("Zb", "theta", "Zuf", "Zur")``: body centre-of-gravity height
+    Coordinates ``("Zb", "theta", "Zuf", "Zur")``: body center-of-gravity height
     [m], pitch angle [rad] (nose up positive), wheel heights [m]. Inputs
     ``("Hf", "Hr")``: road height under the front and rear wheel [m].
     Results also carry ``Zsf``, ``Zsr`` (body corners above the axles) with
@@ -139,7 +139,7 @@ class HalfCar(LinearModel):
         # the unloaded, level rest state; the inertia side is linear already.
         # Grouped per spring and damper so that each force reads as in the diagram.
         forces = [d.parameters[n] for n in ("Ksf", "Cdf", "Ksr", "Cdr", "Ktf", "Ktr")]
-        eqs = tuple(sm.Eq(eq.lhs, sm.collect(linearise(eq.rhs, variables, d.t), forces,
+        eqs = tuple(sm.Eq(eq.lhs, sm.collect(linearize(eq.rhs, variables, d.t), forces,
                                              func=sm.factor))
                     for eq in d.equations)
         return dataclasses.replace(d, equations=eqs)
@@ -199,7 +199,7 @@ class HalfCar(LinearModel):
         most of it in one wheel; a body mode is "bounce" when the body's
         vertical share Mb Zb^2 exceeds the pitch share Iyy theta^2, else
         "pitch". With a dynamic index near 1 the two body modes are really
-        front-corner and rear-corner modes (see :meth:`pitch_centre`), and the
+        front-corner and rear-corner modes (see :meth:`pitch_center`), and the
         bounce/pitch label only says which share is larger.
         """
         s = mode.shape
@@ -212,7 +212,7 @@ class HalfCar(LinearModel):
             return max(("front wheel hop", "rear wheel hop"), key=energy.get)
         return "bounce" if energy["bounce"] >= energy["pitch"] else "pitch"
 
-    def pitch_centre(self, mode: Mode) -> float:
+    def pitch_center(self, mode: Mode) -> float:
         """Position of the body point that stays still in ``mode`` [m ahead of the CG].
 
         x = -Zb / theta from the mode shape (Z(x) = Zb + x theta): ``inf`` for pure
@@ -259,7 +259,7 @@ class HalfCar(LinearModel):
                  gravity: bool = False, nonlinear: bool = False) -> SimulationResult:
         """Response from rest to the road under the front (and rear) wheel.
 
-        front      road height under the front wheel [m], a vectorised function of
+        front      road height under the front wheel [m], a vectorized function of
                    time t [s] (e.g. ``suspension.roads.step(0.15)``)
         rear       road under the rear wheel [m] (default: flat, or the front road
                    delayed when ``speed`` is given); not together with ``speed``
@@ -301,7 +301,7 @@ class HalfCar(LinearModel):
         speed  None: only the front road moves (rear flat). A speed [m/s]: the
                rear road is the front one delayed by (a + b)/speed, amplitude
                exp(-2 pi i f (a + b)/speed)
-        Complex amplitudes per metre of road, named as in :meth:`simulate`.
+        Complex amplitudes per meter of road, named as in :meth:`simulate`.
         """
         f = np.asarray(f, dtype=float)
         front = np.ones(f.shape, dtype=complex)
@@ -368,7 +368,7 @@ def _flat(t):
 
 
 def _corner_signals(car, q, qd, qdd, u, ud, *, nonlinear: bool) -> dict:
-    """The NAMES.md signals of the half car. Linear in q, qd, qdd, u, ud when
+    """The corner and force signals of the half car (listed in the HalfCar docstring). Linear in q, qd, qdd, u, ud when
     ``nonlinear`` is False (the frequency response reuses it); with
     ``nonlinear`` the exact rigid-body kinematics with sin and cos."""
     a, b = car.a, car.b
@@ -439,7 +439,7 @@ def _state_functions(d: Derivation) -> list:
     return out
 
 
-def linearise(expr, variables, t):
+def linearize(expr, variables, t):
     """First-order Taylor expansion of ``expr`` about ``variables = 0``.
 
     expr       a SymPy expression in functions of ``t`` and their derivatives

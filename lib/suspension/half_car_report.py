@@ -77,7 +77,7 @@ def report_equations() -> list:
 class Typo(NamedTuple):
     """One error of the report's section 4.2 (or 4.1).
 
-    name     key for :meth:`ReportHalfCar.with_typos`, or None if not modelled
+    name     key for :meth:`ReportHalfCar.with_typos`, or None if not modeled
     where    which printed equation or line
     printed  the printed term (SymPy, or None when not a term)
     correct  the term from the free-body diagram (SymPy, or None)

@@ -6,7 +6,7 @@
             Mf o--------------x--------------o Mr
                |<---- l1 ---->|<---- l2 ---->|
 
-Lumping the body into two point masses over the axles, with the centre of
+Lumping the body into two point masses over the axles, with the center of
 gravity between them (Mf l1 = Mr l2, Mf + Mr = M), gives
 
     Iyy = Mf l1^2 + Mr l2^2 = M l1 l2,   k = sqrt(Iyy / M) = sqrt(l1 l2),
@@ -49,10 +49,10 @@ def axle_loads(M: float, l1: float, l2: float) -> tuple[float, float]:
     """Masses ``(Mf, Mr)`` [kg] carried by the front and rear axle.
 
         M   body mass [kg]
-        l1  distance from the centre of gravity to the front axle [m]
-        l2  distance from the centre of gravity to the rear axle [m]
+        l1  distance from the center of gravity to the front axle [m]
+        l2  distance from the center of gravity to the rear axle [m]
 
-    Moment balance about the centre of gravity: Mf l1 = Mr l2.
+    Moment balance about the center of gravity: Mf l1 = Mr l2.
     """
     return _split(*_body("axle_loads", M, l1, l2))
 
@@ -61,8 +61,8 @@ def pitch_inertia(M: float, l1: float, l2: float) -> float:
     """Pitch moment of inertia of the two-point-mass body, M l1 l2 [kg m^2].
 
         M   body mass [kg]
-        l1  distance from the centre of gravity to the front axle [m]
-        l2  distance from the centre of gravity to the rear axle [m]
+        l1  distance from the center of gravity to the front axle [m]
+        l2  distance from the center of gravity to the rear axle [m]
 
     Computed as the sum of the two point masses' contributions,
     Mf l1^2 + Mr l2^2, which the moment balance reduces to M l1 l2.
@@ -87,11 +87,11 @@ def dynamic_index(k: float, l1: float, l2: float) -> float:
     """Dynamic index k^2 / (l1 l2) [-].
 
         k   radius of gyration in pitch [m]
-        l1  distance from the centre of gravity to the front axle [m]
-        l2  distance from the centre of gravity to the rear axle [m]
+        l1  distance from the center of gravity to the front axle [m]
+        l2  distance from the center of gravity to the rear axle [m]
 
     At 1, a vertical force at one axle does not move the other axle at the
-    first instant (each axle is the other's centre of percussion), so the
+    first instant (each axle is the other's center of percussion), so the
     front and rear of the body respond independently.
     """
     k = check_value("dynamic_index", "k", k, "m")
@@ -106,14 +106,14 @@ def initial_axle_accelerations(F: float, M: float, I: float, l1: float,
 
         F   vertical force at the front axle point [N] (up positive, any sign)
         M   body mass [kg]
-        I   pitch moment of inertia about the centre of gravity [kg m^2]
-        l1  distance from the centre of gravity to the front axle [m]
-        l2  distance from the centre of gravity to the rear axle [m]
+        I   pitch moment of inertia about the center of gravity [kg m^2]
+        l1  distance from the center of gravity to the front axle [m]
+        l2  distance from the center of gravity to the rear axle [m]
 
     The body is a free rigid body at rest (no angular velocity, so no
-    centripetal terms): the force lifts the centre of gravity at F / M and
+    centripetal terms): the force lifts the center of gravity at F / M and
     turns the body nose-up at F l1 / I. The front point gains the rotation's
-    share l1 F l1 / I, the rear point, on the other side of the centre of
+    share l1 F l1 / I, the rear point, on the other side of the center of
     gravity, loses l2 F l1 / I:
 
         a_front = F / M + F l1^2 / I
@@ -156,12 +156,12 @@ def two_mass_inertia_derivation() -> InertiaDerivation:
     """Derive Mf, Mr, Iyy, k and the dynamic index of the two-point-mass body.
 
     Nothing is typed in as a final formula: the masses come from solving the
-    mass sum and the moment balance about the centre of gravity, and the
+    mass sum and the moment balance about the center of gravity, and the
     inertia from the point masses' contributions m r^2.
     """
     M, l1, l2, Mf, Mr = sm.symbols("M l_1 l_2 M_f M_r", positive=True)
     equations = (sm.Eq(Mf + Mr, M),        # the two lumps carry the whole mass
-                 sm.Eq(Mf * l1, Mr * l2))  # their centre of gravity is the body's
+                 sm.Eq(Mf * l1, Mr * l2))  # their center of gravity is the body's
     masses = sm.solve(equations, (Mf, Mr), dict=True)[0]
     # Each point mass contributes m r^2, r its distance from the CG.
     Iyy = sm.factor((Mf * l1 ** 2 + Mr * l2 ** 2).subs(masses))

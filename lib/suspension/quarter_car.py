@@ -99,7 +99,7 @@ class QuarterCar(LinearModel):
     def simulate(self, road, t_end: float, dt: float = 1e-3) -> SimulationResult:
         """Response from rest at static equilibrium to a road profile.
 
-        road   vectorised function of time t [s] giving the road height [m]
+        road   vectorized function of time t [s] giving the road height [m]
                (e.g. ``suspension.roads.step(0.1)``); the times in its
                ``breakpoints`` (if any) are integrated exactly
         t_end  duration [s], a multiple of dt;  dt  output sample interval [s]
@@ -126,7 +126,7 @@ class QuarterCar(LinearModel):
         """Steady-state response to a road ``Zr = Re(exp(2 pi i f t))`` [m].
 
         f  frequencies [Hz], 1-D, non-negative
-        Complex amplitudes per metre of road: ``fr["Zs"]``, ``fr["Zu"]`` [m/m],
+        Complex amplitudes per meter of road: ``fr["Zs"]``, ``fr["Zu"]`` [m/m],
         their rates, ``body_acceleration`` [m/s^2 per m], ``tire_force``
         [N per m], ``suspension_deflection`` and ``tire_deflection`` [m/m].
         """

@@ -252,7 +252,7 @@ def response_psd(model, road, speed: float, f, names=None) -> dict:
     speed  vehicle speed [m/s];  f  frequencies [Hz], 1-D, >= 0
     names  response names (default: every signal of the frequency response)
 
-    For a response with complex gain H(f) per metre of road,
+    For a response with complex gain H(f) per meter of road,
     S_y(f) = |H(f)|^2 S_road(f) with S_road(f) = Gd(f / v) / v.
     """
     speed = check_value("ride.response_psd", "speed", speed, "m/s")

@@ -2,7 +2,7 @@
 
 Two kinds of profile:
 
-* a **time profile** is any vectorised function ``road(t) -> height`` (``t``
+* a **time profile** is any vectorized function ``road(t) -> height`` (``t``
   [s], height [m], same shape): what ``simulate`` takes. The ones made here
   are :class:`TimeProfile` objects that also list their ``breakpoints``
   (times where the height jumps or its slope changes), which the simulations
@@ -37,7 +37,7 @@ __all__ = ["TimeProfile", "step", "delayed",
 
 
 class TimeProfile:
-    """A road height [m] as a vectorised function of time [s], with its corners."""
+    """A road height [m] as a vectorized function of time [s], with its corners."""
 
     def __init__(self, func: Callable, breakpoints=(), description: str = "road"):
         self._func = func
@@ -78,7 +78,7 @@ class DistanceProfile:
     """A road height z [m] as a function of the distance x [m] along the road.
 
     x, z         samples of the road [m], x increasing from 0 to ``length``
-    func         exact vectorised height function on 0 <= x <= length, or
+    func         exact vectorized height function on 0 <= x <= length, or
                  ``None``: the road is the linear interpolation of the samples
     corners      distances [m] where the height jumps or its slope changes
                  (become the time profile's breakpoints); a sampled road has

@@ -87,7 +87,7 @@ class _SeatCarBase(LinearModel):
     def simulate(self, road, t_end: float, dt: float = 1e-3) -> SimulationResult:
         """Exact response from rest at static equilibrium to a road profile.
 
-        road   road height Zr [m] as a vectorised function of time [s], e.g.
+        road   road height Zr [m] as a vectorized function of time [s], e.g.
                ``roads.step(0.3)``; its ``breakpoints`` (if any) keep jumps exact
         t_end  duration [s] (a multiple of ``dt``); dt  sample interval [s]
 
@@ -102,7 +102,7 @@ class _SeatCarBase(LinearModel):
                                      breakpoints=getattr(road, "breakpoints", ()))
 
     def frequency_response(self, f) -> FrequencyResponse:
-        """Complex steady-state response per metre of road at frequencies ``f`` [Hz].
+        """Complex steady-state response per meter of road at frequencies ``f`` [Hz].
 
         Same names as :meth:`simulate`: ``fr["Zse"]`` [m/m], ``fr["seat_acceleration"]``
         [m/s^2 per m], ``fr["tire_force"]`` [N/m], ...
@@ -115,7 +115,7 @@ class _SeatCarBase(LinearModel):
         return self.Ku
 
     def _extra_signals(self, q, qd, qdd, u, ud) -> dict:
-        # Names agreed for every quarter-car model (NAMES.md); all linear in q and u.
+        # Signal names shared by every quarter-car model (see the QuarterCar docstring); all linear in q and u.
         return {
             "suspension_deflection": (q["Zs"] - q["Zu"], "m"),
             "tire_deflection": (q["Zu"] - u["Zr"], "m"),
@@ -125,7 +125,7 @@ class _SeatCarBase(LinearModel):
             "seat_acceleration": (qdd["Zse"], "m/s^2"),
         }
 
-    # --- characteristic values ------------------------------------------------
+    # --- characteriztic values ------------------------------------------------
     @property
     def seat_natural_frequency(self) -> float:
         """Natural frequency [Hz] of the seat on a body that does not move, sqrt(Kse/Mse)/2 pi."""

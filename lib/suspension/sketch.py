@@ -69,7 +69,7 @@ def _label(ax, x, y, text, side, gap, fontsize):
 def spring(ax, x: float, y0: float, y1: float, *, width: float = 0.1, turns: int = 5,
            lead: float = 0.15, label: str | None = None, side: str = "left",
            fontsize: float = 11, **line):
-    """A spring from (x, y0) to (x, y1), labelled on ``side``; returns its line."""
+    """A spring from (x, y0) to (x, y1), labeled on ``side``; returns its line."""
     line = {"color": "k", "lw": 1.2} | line
     xs, ys = zigzag(x, y0, y1, width=width, turns=turns, lead=lead)
     (artist,) = ax.plot(xs, ys, **line)
@@ -103,7 +103,7 @@ def mass(ax, x: float, y: float, width: float, height: float, label: str = "",
 
 def force(ax, tail, head, label: str = "", color: str = "C3", *, side: str = "right",
           fontsize: float = 11, lw: float = 1.8, gap: float = 0.06, **arrow):
-    """A force arrow from ``tail`` to ``head`` (x, y), labelled ``gap`` beside it
+    """A force arrow from ``tail`` to ``head`` (x, y), labeled ``gap`` beside it
     (a vertical arrow at its middle, any other beside its head)."""
     ax.annotate("", xy=head, xytext=tail,
                 arrowprops=dict(arrowstyle="-|>", color=color, lw=lw, mutation_scale=16) | arrow)

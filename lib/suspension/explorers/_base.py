@@ -31,7 +31,7 @@ __all__ = ["Explorer", "slider", "nice_limits"]
 
 def slider(name: str, unit: str, min: float, max: float, step: float, value: float,
            fmt: str = ".3g") -> widgets.FloatSlider:
-    """A float slider labelled ``name [unit]``, updating while it is dragged."""
+    """A float slider labeled ``name [unit]``, updating while it is dragged."""
     label = f"{name} [{unit}]" if unit else name
     return widgets.FloatSlider(value=value, min=min, max=max, step=step, description=label,
                                readout_format=fmt, continuous_update=True,

@@ -4,7 +4,7 @@ Sliders for every parameter of ``HalfCar`` (Mb, Iyy, a, b, Muf, Mur, Ksf, Ksr,
 Cdf, Cdr, Ktf, Ktr), a road choice, the road height, the bump length and the
 speed. Four panels share the time axis:
 
-- body: centre of gravity Zb and the corners Zsf, Zsr above the axles [mm]
+- body: center of gravity Zb and the corners Zsf, Zsr above the axles [mm]
 - pitch angle theta [deg] (nose up positive)
 - wheels Zuf, Zur [mm] with the road under each wheel (dashed)
 - dynamic tire force over the static wheel load [-]: -1 means the tire
@@ -118,7 +118,7 @@ class HalfCarExplorer(Explorer):
         (self.ax_body, self.ax_pitch), (self.ax_wheel, self.ax_tire) = axes
         keep = self.dynamic
         ax = self.ax_body
-        ax.set_title("Body: centre of gravity and corners")
+        ax.set_title("Body: center of gravity and corners")
         ax.set_ylabel("height [mm]")
         self.l_zb = keep(ax.plot([], [], color="C0", lw=2.0, label="Zb (CG)")[0])
         self.l_zsf = keep(ax.plot([], [], color="C1", lw=1.2, label="Zsf (front)")[0])

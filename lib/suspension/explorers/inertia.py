@@ -9,7 +9,7 @@ Left: the body as two point masses over the axles (marker area proportional
 to the mass) and, below it, the dumbbell with the same mass and the same
 inertia (M/2 at +-k from the CG). Right: how the rear axle point of the body
 at rest starts to move when a vertical force pushes the front axle point, as
-a fraction of the centre of gravity's acceleration F/M, against DI, with the
+a fraction of the center of gravity's acceleration F/M, against DI, with the
 current body marked.
 
 Every axis range is fixed, so the base class draws the axes, ticks, titles
@@ -78,7 +78,7 @@ class InertiaExplorer(Explorer):
                                      label=label)[0])
                         for label in ("Mf, Mr over the axles", None)]
         ax.plot([0.0], [_Y_BODY], marker="X", ms=10, color="k", ls="none", zorder=5,
-                label="centre of gravity")
+                label="center of gravity")
         self._dumbbell = keep(ax.plot([], [], "-o", color="tab:orange", lw=2, ms=13,
                                       alpha=0.85, label="M/2 at \u00b1k")[0])
         self._k_two_mass = keep(ax.plot([], [], "|", color="tab:blue", ms=18, mew=2,
@@ -94,7 +94,7 @@ class InertiaExplorer(Explorer):
         ax.legend(loc="lower center", fontsize=8, ncols=4, framealpha=0.9,
                   handletextpad=0.3, columnspacing=0.8)
 
-        # Rear point over the centre of gravity's acceleration: 1 - 1/DI,
+        # Rear point over the center of gravity's acceleration: 1 - 1/DI,
         # independent of M, l1, l2 and F, so the curve itself never moves.
         grid = np.linspace(_DI_MIN, _DI_MAX, 201)
         ratio = 1.0 - 1.0 / grid
@@ -123,7 +123,7 @@ class InertiaExplorer(Explorer):
         k_two_mass = radius_of_gyration(I_two_mass, M)
         di = dynamic_index(k, l1, l2)
         a_front, a_rear = initial_axle_accelerations(self.force, M, Iyy, l1, l2)
-        bounce = self.force / M  # acceleration of the centre of gravity [m/s^2]
+        bounce = self.force / M  # acceleration of the center of gravity [m/s^2]
 
         self._beam.set_data([-l2, l1], [_Y_BODY, _Y_BODY])
         # Marker area proportional to mass: size (a length) goes with sqrt(mass).

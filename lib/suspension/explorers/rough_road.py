@@ -4,7 +4,7 @@ Controls: the road class (A to E), the speed [m/s], the seed of the random
 road and a damping factor [-] that scales both of the report's dampers
 (Cdf, Cdr). Three panels:
 
-- the road under the front wheel and the body's centre-of-gravity height over
+- the road under the front wheel and the body's center-of-gravity height over
   a short window of the ride [mm], against time
 - the body acceleration and its ISO 2631-1 Wk-weighted version [m/s^2]
 - the PSD of the body acceleration [(m/s^2)^2/Hz], unweighted and weighted,
@@ -125,7 +125,7 @@ class RoughRoadExplorer(Explorer):
         ax_acc.axvspan(0.0, SKIP, color="0.92", zorder=0)
         ax_acc.set_xlabel("time t [s]")
         ax_acc.set_ylabel("acceleration [m/s$^2$]")
-        ax_acc.set_title("Body acceleration (grey: start-up, not counted)")
+        ax_acc.set_title("Body acceleration (gray: start-up, not counted)")
         ax_acc.legend(loc="upper right", fontsize=8)
         self.psd_line, self.psd_w_line = self.dynamic(
             ax_psd.loglog([], [], lw=1.2, color="C1", label="body acceleration")[0],

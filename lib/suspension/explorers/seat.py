@@ -9,7 +9,7 @@ fixed height (``SeatQuarterCar.simulate``, exact for a step; the model is
 linear, so another height only rescales the curves). Right: the seat's
 transmissibility, driver acceleration over body acceleration against
 frequency (``SeatQuarterCar.frequency_response``): above 1 the seat amplifies
-what the body does, below 1 it isolates. The report's seat is drawn grey for
+what the body does, below 1 it isolates. The report's seat is drawn gray for
 comparison. The status line gives the seat's own mode.
 """
 
