@@ -1,4 +1,4 @@
-"""Lesson 05's views: the half-car explorer, the car drawing and its animations."""
+"""The half-car lessons' views (05, 06): the half-car explorer, the car drawing and its animations."""
 
 import math
 

@@ -12,8 +12,9 @@ SymPy number or a numeric SymPy expression such as ``0.3*2*sm.sqrt(29000*260)``.
 
 For the course's own tests, a self-check also appends what it expected to the
 file named by the environment variable ``SUSPENSION_CHECK_LOG`` when that is
-set (one JSON line per check: the cell's execution count, expected value and
-tolerance). The answer-leak test uses it to search the lesson's earlier text.
+set (one JSON line per check, in the order the checks run: expected value and
+tolerance). The answer-leak test pairs the n-th line with the n-th verdict
+printed in the executed lesson and searches the text before it.
 """
 
 from __future__ import annotations
@@ -60,15 +61,8 @@ def _log(expected: float, rtol: float) -> None:
     path = os.environ.get("SUSPENSION_CHECK_LOG")
     if not path:
         return
-    count = None
-    try:
-        from IPython import get_ipython
-        shell = get_ipython()
-        count = shell.execution_count if shell is not None else None
-    except ImportError:  # pragma: no cover - outside Jupyter
-        pass
     with open(path, "a", encoding="utf-8") as f:
-        f.write(json.dumps({"execution_count": count, "expected": expected, "rtol": rtol}) + "\n")
+        f.write(json.dumps({"expected": expected, "rtol": rtol}) + "\n")
 
 
 def check(answer, expected, *, rtol: float = 1e-2, unit: str = "",

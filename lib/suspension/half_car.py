@@ -1,4 +1,4 @@
-"""The half car: body bounce and pitch on two axles (lesson 05, report chapter 4).
+"""The half car: body bounce and pitch on two axles (lessons 05 and 06, report chapter 4).
 
 ::
 

@@ -1,4 +1,4 @@
-"""Explorer of lesson 05: the half car on a road step or a bump.
+"""Explorer of lessons 05 and 06: the half car on a road step or a bump.
 
 Sliders for every parameter of ``HalfCar`` (Mb, Iyy, a, b, Muf, Mur, Ksf, Ksr,
 Cdf, Cdr, Ktf, Ktr), a road choice, the road height, the bump length and the

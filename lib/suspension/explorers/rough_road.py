@@ -1,4 +1,4 @@
-"""Explorer of lesson 06: the half car on a random ISO 8608 road.
+"""Explorer of lesson 07: the half car on a random ISO 8608 road.
 
 Controls: the road class (A to E), the speed [m/s], the seed of the random
 road and a damping factor [-] that scales both of the report's dampers

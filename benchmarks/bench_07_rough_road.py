@@ -1,4 +1,4 @@
-"""Benchmarks of lesson 06: a 100 s random-road ride of the half car, and the explorer.
+"""Benchmarks of lesson 07: a 100 s random-road ride of the half car, and the explorer.
 
 1. The speed rule: a 100 s ride of the report's half car over an ISO 8608
    class C road at 25 m/s, dt = 1 ms (100 001 samples), with the comfort
