@@ -28,7 +28,7 @@ BRITISH = re.compile(
     r"\b(centres?|centred|colours?|behaviours?|tyres?|travell(?:ing|ed)|"
     r"modell(?:ed|ing)|labell(?:ed|ing)|metres?|optimis\w*|analys(?:e|ed|ing)|normalis\w*|"
     r"favour\w*|lineari[s]\w*|programme|grey|neighbour\w*|organis\w*|"
-    r"characteris\w*|minimis\w*|maximis\w*|summaris\w*|recognis\w*|vectoris\w*)\b", re.I)
+    r"characteris(?!tic)\w*|minimis\w*|maximis\w*|summaris\w*|recognis\w*|vectoris\w*)\b", re.I)
 
 
 def _cells(path):

@@ -2,7 +2,7 @@
 
 Layers: the derived equation against a hand-written one (symbolic); the
 closed form against the numerical solution and against SymPy's ``dsolve``
-(two independent solutions); characteriztic quantities against their
+(two independent solutions); characteristic quantities against their
 definitions and against what a simulated response shows; the energy balance;
 bad input; the explorer at the ends of its sliders.
 """
@@ -18,7 +18,7 @@ import sympy as sm
 from scipy import integrate
 
 from suspension import Oscillator, data
-from suspension.explorers.oscillator import OscillatorExplorer, characteriztic_roots
+from suspension.explorers.oscillator import OscillatorExplorer, characteristic_roots
 
 SEED = Oscillator.seed()
 M_SEED, K_SEED = SEED.m, SEED.k
@@ -141,7 +141,7 @@ def test_equations_equal_hand_written():
     assert sm.simplify((eq.lhs - eq.rhs) - (m * x.diff(t, 2) - b * x.diff(t) + k * x)) != 0
 
 
-def test_characteriztic_roots_of_derived_equation():
+def test_characteristic_roots_of_derived_equation():
     """Trial solution exp(s t) in the derived equation gives m s^2 + b s + k = 0."""
     d = Oscillator.derivation()
     (x,) = d.coordinates
@@ -155,13 +155,13 @@ def test_characteriztic_roots_of_derived_equation():
         osc = _osc(name)
         numeric = sm.Poly(char.subs({p["m"]: osc.m, p["k"]: osc.k, p["b"]: osc.b}), s)
         roots = sorted(np.roots([float(c) for c in numeric.all_coeffs()]), key=lambda z: (z.real, z.imag))
-        mine = sorted(characteriztic_roots(osc), key=lambda z: (z.real, z.imag))
+        mine = sorted(characteristic_roots(osc), key=lambda z: (z.real, z.imag))
         # A double root is ill-conditioned for np.roots: ~sqrt(eps) there.
         tol = 1e-6 if name in ("critical", "below critical", "above critical") else 1e-10
         np.testing.assert_allclose(mine, roots, rtol=tol)
 
 
-# --- characteriztic quantities -------------------------------------------------
+# --- characteristic quantities -------------------------------------------------
 @pytest.mark.parametrize("name", REGIMES)
 def test_quantities_against_definitions(name):
     osc = _osc(name)
@@ -276,7 +276,7 @@ def test_matrices_modes_consistent(name):
     if not near_critical:
         assert mode.damped_frequency == pytest.approx(osc.wd / (2 * math.pi), rel=1e-10, abs=1e-12)
         np.testing.assert_allclose(sorted(mode.eigenvalues, key=lambda z: (z.real, z.imag)),
-                                   sorted(characteriztic_roots(osc), key=lambda z: (z.real, z.imag)),
+                                   sorted(characteristic_roots(osc), key=lambda z: (z.real, z.imag)),
                                    rtol=1e-10)
 
 

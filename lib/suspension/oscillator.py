@@ -63,7 +63,7 @@ class Oscillator(LinearModel):
         return Derivation(t=t, coordinates=(x,), parameters={"m": m, "k": k, "b": b},
                           inputs=(), gravity=None, equations=(newton,))
 
-    # --- characteriztic quantities -----------------------------------------
+    # --- characteristic quantities -----------------------------------------
     @property
     def wn(self) -> float:
         """Undamped natural frequency [rad/s]."""

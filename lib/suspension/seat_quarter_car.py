@@ -125,7 +125,7 @@ class _SeatCarBase(LinearModel):
             "seat_acceleration": (qdd["Zse"], "m/s^2"),
         }
 
-    # --- characteriztic values ------------------------------------------------
+    # --- characteristic values ------------------------------------------------
     @property
     def seat_natural_frequency(self) -> float:
         """Natural frequency [Hz] of the seat on a body that does not move, sqrt(Kse/Mse)/2 pi."""

@@ -5,7 +5,7 @@ the response x(t) from ``Oscillator.response`` (the closed form, which
 the tests hold to the numerical solution ``Oscillator.simulate`` within 1e-8)
 and, while the motion oscillates, its decay envelope. The status line gives
 the regime, zeta, wn, wd, the critical damping and the two roots of the
-characteriztic equation. One axes, a fixed layout and blitting of the four
+characteristic equation. One axes, a fixed layout and blitting of the four
 artists that move keep an update fast (``benchmarks/bench_01_oscillator.py``).
 """
 
@@ -20,7 +20,7 @@ from .._model import check_value
 from ..oscillator import Oscillator
 from ._base import Explorer, slider
 
-__all__ = ["OscillatorExplorer", "characteriztic_roots"]
+__all__ = ["OscillatorExplorer", "characteristic_roots"]
 
 # y-axis half-heights [mm] the plot snaps to (the largest response on the
 # sliders' ranges, x0 = 0.1 m and v0 = 1 m/s undamped on the softest spring
@@ -100,12 +100,12 @@ class OscillatorExplorer(Explorer):
                   f"b<sub>crit</sub> = {osc.critical_damping:.0f} N s/m")
         if osc.regime == "underdamped":
             status += f", log decrement &delta; = {osc.log_decrement:.3f}"
-        s1, s2 = characteriztic_roots(osc)
+        s1, s2 = characteristic_roots(osc)
         status += f"; roots s = {_complex(s1)}, {_complex(s2)} 1/s"
         return status
 
 
-def characteriztic_roots(osc: Oscillator) -> tuple[complex, complex]:
+def characteristic_roots(osc: Oscillator) -> tuple[complex, complex]:
     """Roots of m s^2 + b s + k = 0 [1/s]: -zeta wn +- wn sqrt(zeta^2 - 1).
 
     Written with zeta so that the critical case gives an exact double root
