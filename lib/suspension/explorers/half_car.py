@@ -228,7 +228,7 @@ class HalfCarExplorer(Explorer):
 
     @staticmethod
     def _status(car: HalfCar, res, road: str, speed: float) -> str:
-        modes = ", ".join(f"{m.natural_frequency:.2f} Hz (&zeta; {m.damping_ratio:.2f}, "
+        modes = ", ".join(f"f<sub>p</sub> {m.pole_frequency:.2f} Hz (&zeta; {m.damping_ratio:.2f}, "
                           f"{car.mode_kind(m)})" for m in car.modes())
         text = (f"modes: {modes}<br>dynamic index Iyy/(Mb a b) = {car.dynamic_index():.3f}; "
                 f"peak |Zb| = {1e3 * np.max(np.abs(res['Zb'])):.1f} mm, "

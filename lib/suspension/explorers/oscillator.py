@@ -119,8 +119,9 @@ def characteristic_roots(osc: Oscillator) -> tuple[complex, complex]:
 
 
 def _complex(z: complex) -> str:
-    """A root as text: real roots without a zero imaginary part."""
+    """A root as text: real roots without a zero imaginary part, no "-0"."""
+    real = f"{z.real:.3g}".replace("-0", "0") if abs(z.real) < 5e-4 else f"{z.real:.3g}"
     if z.imag == 0:
-        return f"{z.real:.3g}"
+        return real
     sign = "+" if z.imag > 0 else "&minus;"
-    return f"{z.real:.3g} {sign} {abs(z.imag):.3g}i"
+    return f"{real} {sign} {abs(z.imag):.3g}i"

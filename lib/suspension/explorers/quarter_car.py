@@ -87,7 +87,7 @@ class QuarterCarExplorer(Explorer):
         ax_f.set_ylim(1e-3, 30.0)
         ax_f.set_xlabel("frequency f [Hz]")
         ax_f.set_ylabel("amplitude ratio [m/m]")
-        ax_f.set_title("Frequency response (dotted: modes)")
+        ax_f.set_title("Frequency response (dotted: undamped $f_n$)")
         ax_f.legend(loc="lower left", fontsize=8)
         self.ax_z, self.ax_a = ax_z, ax_a
 
@@ -118,8 +118,9 @@ class QuarterCarExplorer(Explorer):
         static_load = (Ms + Mu) * G
         peak_tire = float(np.max(np.abs(res["tire_force"])))
         body, wheel = modes
-        status = (f"body bounce {body.natural_frequency:.2f} Hz, &zeta; = {body.damping_ratio:.2f}; "
-                f"wheel hop {wheel.natural_frequency:.2f} Hz, &zeta; = {wheel.damping_ratio:.2f}; "
+        # Pole frequency and damping ratio: the pair lesson 01's formulas apply to.
+        status = (f"body bounce f<sub>p</sub> = {body.pole_frequency:.2f} Hz, &zeta; = {body.damping_ratio:.2f}; "
+                f"wheel hop f<sub>p</sub> = {wheel.pole_frequency:.2f} Hz, &zeta; = {wheel.damping_ratio:.2f}; "
                 f"step: peak |Zs''| = {peak_acc:.1f} m/s<sup>2</sup>, "
                 f"peak |dynamic tire force| = {peak_tire / static_load:.2f} &times; "
                 f"static load ({static_load:.0f} N)")

@@ -112,7 +112,7 @@ class SeatExplorer(Explorer):
         peak_seat = float(np.max(np.abs(a_seat)))
         peak_body = float(np.max(np.abs(a_body)))
         return (f"seat on a rigid body: f<sub>n</sub> = {fn:.2f} Hz, &zeta; = {zeta:.2f} "
-                f"({kind}); seat mode of the car: f<sub>n</sub> = {mode.natural_frequency:.2f} Hz, "
+                f"({kind}); seat mode of the car: f<sub>p</sub> = {mode.pole_frequency:.2f} Hz, "
                 f"&zeta; = {mode.damping_ratio:.2f}; peak |acceleration|: driver "
                 f"{peak_seat:.1f} m/s\u00b2, body {peak_body:.1f} m/s\u00b2 "
                 f"(driver/body {peak_seat / peak_body:.2f})")
