@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import tempfile
 from dataclasses import dataclass
 from functools import lru_cache
@@ -50,3 +51,52 @@ def executed(path: Path) -> ExecutedLesson:
     EXECUTED.mkdir(parents=True, exist_ok=True)
     nbformat.write(nb, EXECUTED / path.name)
     return ExecutedLesson(path, nb, checks)
+
+
+SOLUTION_BLOCK = re.compile(r"```python\n(.*?)```", re.S)
+MARK = "# worked solution of the exercise above, run against its self-check"
+
+
+def with_solutions(nb: dict) -> tuple[dict, list]:
+    """A copy of ``nb`` in which every self-check cell is followed by a cell
+    that runs the exercise's worked solution (the python blocks of the next
+    ``<details>`` cell) and then the same check. The solution runs in a copy
+    of the namespace so that later cells see the lesson as it was.
+    Returns the copy and, per self-check cell, its exercise's solution or None."""
+    import copy
+    import nbformat
+
+    nb = copy.deepcopy(nb)
+    cells, found = [], []
+    source = lambda c: "".join(c["source"]) if isinstance(c["source"], list) else c["source"]
+    for i, cell in enumerate(nb.cells):
+        cells.append(cell)
+        if cell.cell_type != "code" or "check(" not in source(cell):
+            continue
+        details = next((c for c in nb.cells[i + 1:] if c.cell_type == "markdown"
+                        and "<details>" in source(c)), None)
+        blocks = SOLUTION_BLOCK.findall(source(details)) if details is not None else []
+        if not blocks:
+            found.append(None)
+            continue
+        check_code = "\n".join(ln for ln in source(cell).splitlines()
+                               if not re.match(r"\s*\w*answer\w*\s*=\s*None\b", ln))
+        code = "\n".join(blocks) + "\n" + check_code
+        found.append(code)
+        cells.append(nbformat.v4.new_code_cell(
+            f"{MARK}\n_ns = dict(globals())\nexec(compile({code!r}, '<solution>', 'exec'), _ns)\n"
+            "del _ns"))
+    nb.cells = cells
+    return nb, found
+
+
+@lru_cache(maxsize=None)
+def executed_solutions(path: Path) -> tuple[dict, list]:
+    """The lesson with its worked solutions run against their checks, executed."""
+    import nbclient
+    import nbformat
+
+    nb, found = with_solutions(nbformat.read(path, as_version=4))
+    nbclient.NotebookClient(nb, timeout=300, kernel_name="python3",
+                            resources={"metadata": {"path": str(NOTEBOOKS)}}).execute()
+    return nb, found

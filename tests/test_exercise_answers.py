@@ -153,3 +153,22 @@ def test_the_leak_finder_reads_comments_and_outputs_not_code_literals():
     assert len(found) == 1 and "zeta 0.266" in found[0][5]
     cells[0]["source"] = "plt.plot(x, y, lw=0.2658)"
     assert leaks(cells, checks) == []
+
+
+@pytest.mark.parametrize("path", LESSONS, ids=lambda p: p.name)
+def test_worked_solutions_pass_their_own_self_checks(path):
+    """Every exercise's worked solution, run as a student would paste it, gets "Correct"."""
+    from _executed import MARK, executed_solutions
+
+    nb, found = executed_solutions(path)
+    missing = [i + 1 for i, code in enumerate(found) if code is None]
+    assert not missing, (f"{path.name}: self-checks number {missing} have no runnable worked "
+                         "solution (a ```python block setting `answer` in the next <details>)")
+    verdicts = []
+    for cell in nb.cells:
+        if cell.cell_type == "code" and "".join(cell.source).startswith(MARK):
+            text = "".join(o.get("text", "") for o in cell.outputs if o.get("output_type") == "stream")
+            errors = [o for o in cell.outputs if o.get("output_type") == "error"]
+            verdicts.append("error: " + errors[0]["evalue"] if errors else text.strip())
+    wrong = [(i + 1, v) for i, v in enumerate(verdicts) if not v.startswith("Correct")]
+    assert not wrong, f"{path.name}: worked solutions that fail their own check: {wrong}"
