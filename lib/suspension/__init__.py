@@ -11,7 +11,7 @@ course's matrices are tiny, and threads made them 20 times slower here.
 
 from . import _threads  # noqa: F401  (first, before any matrix work)
 from . import data, ride, roads
-from .half_car import HalfCar
+from .half_car import GRAVITY, HalfCar
 from .inertia import (axle_loads, dynamic_index, initial_axle_accelerations, pitch_inertia,
                       radius_of_gyration, two_mass_inertia_derivation)
 from .oscillator import Oscillator
@@ -20,6 +20,7 @@ from .results import FrequencyResponse, SimulationResult
 from .seat_quarter_car import SeatQuarterCar
 
 __all__ = [
+    "GRAVITY",
     "Oscillator",
     "QuarterCar",
     "HalfCar",

@@ -56,7 +56,13 @@ class Derivation:
 
 
 class Matrices(NamedTuple):
-    """Symbolic matrices of ``M q'' + C q' + K q = Fu u + Fud u' + G g``."""
+    """Symbolic matrices of ``M q'' + C q' + K q = Fu u + Fud u' + G g``.
+
+    ``u`` is the vector of road inputs (``model.inputs``), so ``Fu`` and ``Fud``
+    are the course notation's F_r and F_rdot (notebooks/notation.md): force per
+    meter of road height and per m/s of road rate. Here "u" means input, not
+    unsprung; the field names stay for code that reads them.
+    """
 
     M: sm.Matrix
     C: sm.Matrix
