@@ -149,7 +149,13 @@ class Oscillator(LinearModel):
         return self.response(t, v0, a0)
 
     def envelope(self, t, x0: float, v0: float) -> np.ndarray:
-        """Decay envelope +-X exp(-zeta wn t) of an underdamped response [m]."""
+        """Decay envelope A exp(-zeta wn t) of an underdamped response [m].
+
+        t   times [s];  x0  initial height z_0 [m];  v0  initial velocity [m/s]
+        A = sqrt(z_0^2 + ((v0 + zeta wn z_0) / wd)^2) [m] is the amplitude of the
+        free oscillation; |z(t)| never exceeds the envelope, z_0 exp(-zeta wn t)
+        alone can be exceeded.
+        """
         if self.regime not in ("undamped", "underdamped"):
             raise ValueError(f"the envelope exists only for oscillating motion; "
                              f"this oscillator is {self.regime} (zeta = {self.zeta:.3g})")
