@@ -8,7 +8,7 @@ from matplotlib.figure import Figure
 
 from suspension import HalfCar, roads
 from suspension.animation import (HalfCarDrawing, Layout, animate_half_car, animate_modes,
-                                  damper_outline, draw_free_body_diagrams, draw_mode_shapes,
+                                  damper_outline, draw_mode_shapes,
                                   mode_result, zigzag)
 from suspension.explorers.half_car import DT, EVERY, ROADS, HalfCarExplorer, make_road
 
@@ -240,15 +240,6 @@ def test_mode_animation_builds_every_frame(car):
     for d, res in zip(anim.drawings, anim.results):
         assert d.mount_heights() == pytest.approx((res["Zsf"][2], res["Zsr"][2]), abs=1e-12)
     assert animate_modes(car, frames=6).count("data:image/png;base64") == 6
-
-
-def test_free_body_diagrams_draw_every_force():
-    axes = Figure().subplots(1, 3)
-    draw_free_body_diagrams(axes)
-    labels = " ".join(t.get_text() for ax in axes for t in ax.texts)
-    for symbol in (r"M_b\,g", "F_f", "F_r", "Z_b", r"\theta", "-F_f", "-F_r", "F_{tf}", "F_{tr}",
-                   r"M_{uf}\,g", r"M_{ur}\,g", "Z_{uf}", "Z_{ur}", "H_f", "H_r", "a", "b"):
-        assert symbol in labels, symbol
 
 
 def test_animation_html_needs_no_network(car, bump_run):

@@ -19,8 +19,7 @@ points the model computes, ``Zsf`` above the front axle and ``Zsr`` above the
 rear axle, so the drawing shows exactly what the result says, for the linear
 and the nonlinear model alike. Wheels move vertically only, as in the model.
 
-Also here: :func:`draw_free_body_diagrams` (the three bodies of the lesson with
-their forces) and :func:`draw_mode_shapes`. Every function draws on axes the
+Also here: :func:`draw_mode_shapes`. Every function draws on axes the
 caller gives, or on a ``matplotlib.figure.Figure`` made without pyplot, so it
 works with any backend; animations are returned as self-contained HTML
 (``to_jshtml``) that also plays in a static HTML export of a notebook.
@@ -34,12 +33,12 @@ from dataclasses import dataclass
 import numpy as np
 from matplotlib.animation import FuncAnimation
 from matplotlib.figure import Figure
-from matplotlib.patches import Circle, FancyArrowPatch, Polygon, Rectangle
+from matplotlib.patches import Circle, Polygon
 
 from .sketch import damper_outline, zigzag  # noqa: F401  (also used by the tests)
 
 __all__ = ["Layout", "HalfCarDrawing", "zigzag", "damper_outline", "animate_half_car",
-           "mode_result", "animate_modes", "draw_mode_shapes", "draw_free_body_diagrams"]
+           "mode_result", "animate_modes", "draw_mode_shapes"]
 
 # The body silhouette in body coordinates, measured from the front (s = 0) and
 # as a fraction of the car's length, h up from the line through the two
@@ -306,8 +305,9 @@ def mode_result(car, mode, amplitude: float = 0.1, samples: int = 41):
 
 
 def _mode_title(i: int, mode) -> str:
-    return (f"mode {i + 1}: {mode.natural_frequency:.2f} Hz, "
-            f"zeta = {mode.damping_ratio:.2f}")
+    # The drawn shape is the undamped one; the damped motion is named beside it.
+    return (f"mode {i + 1}: undamped $f_n$ = {mode.natural_frequency:.2f} Hz\n"
+            f"damped: $\\zeta$ = {mode.damping_ratio:.2f}, $f_d$ = {mode.damped_frequency:.2f} Hz")
 
 
 def draw_mode_shapes(car, axes, *, amplitude: float = 0.1, scale: float = 1.5) -> list:
@@ -356,82 +356,3 @@ def animate_modes(car, *, amplitude: float = 0.1, scale: float = 1.5, frames: in
     anim = FuncAnimation(fig, update, frames=frames, interval=60, blit=False)
     anim.drawings, anim.results, anim.update = drawings, results, update
     return offline_player(anim.to_jshtml(default_mode="loop")) if html else anim
-
-
-# --- free-body diagrams --------------------------------------------------------
-def _arrow(ax, tail, tip, label, color, offset=(0.05, 0.0), ha="left", **kw):
-    ax.add_patch(FancyArrowPatch(tail, tip, arrowstyle="-|>", mutation_scale=14, lw=1.8,
-                                 color=color, zorder=6))
-    ax.text(tip[0] + offset[0], tip[1] + offset[1], label, color=color, ha=ha, va="center",
-            fontsize=11, **kw)
-
-
-def draw_free_body_diagrams(axes) -> None:
-    """The three free bodies of the half car, drawn on ``axes`` = (body, front wheel, rear wheel).
-
-    Body: weight Mb g at the center of gravity, the suspension forces Ff and Fr
-    (up positive, on the body) at the mounts a ahead of and b behind it; the
-    coordinates Zb (up) and theta (nose up). Wheels: their weights, the
-    reactions -Ff and -Fr of the suspension, the tire forces Ftf and Ftr, the
-    coordinates Zuf, Zur and the road heights Hf, Hr. A schematic: the
-    proportions (lever arms 1.4 and 1.2, a 5 degree tilt) are for legibility only.
-    """
-    ax_body, ax_front, ax_rear = axes
-    tilt = math.radians(5.0)
-    a, b, h = 1.4, 1.2, 0.5
-    c, s = math.cos(tilt), math.sin(tilt)
-
-    def rot(x, y):  # body coordinates -> drawing, rotated nose-up about the CG
-        return (x * c - y * s, x * s + y * c)
-
-    corners = [rot(x, y) for x, y in ((-b - 0.5, -0.1), (a + 0.5, -0.1), (a + 0.5, h), (-b - 0.5, h))]
-    ax_body.add_patch(Polygon(corners, closed=True, fc="C0", alpha=0.25, ec="C0", lw=1.5))
-    ax_body.plot([-b - 0.9, a + 0.9], [0, 0], "--", color="0.6", lw=0.8)  # static reference
-    ax_body.plot([0], [0], "o", ms=8, mfc="w", mec="k", zorder=7)
-    mf, mr = rot(a, -0.1), rot(-b, -0.1)
-    _arrow(ax_body, (0, 0), (0, -0.75), r"$M_b\,g$", "C3", offset=(0.06, 0.05))
-    _arrow(ax_body, (mf[0], mf[1] - 0.75), mf, r"$F_f$", "C2", offset=(0.08, -0.45))
-    _arrow(ax_body, (mr[0], mr[1] - 0.75), mr, r"$F_r$", "C2", offset=(0.08, -0.45))
-    _arrow(ax_body, (-0.35, 0.0), (-0.35, 0.55), r"$Z_b$", "k", offset=(-0.08, 0.0), ha="right")
-    ax_body.add_patch(FancyArrowPatch((0.65, -0.02), (0.55, 0.45), connectionstyle="arc3,rad=0.35",
-                                      arrowstyle="-|>", mutation_scale=14, lw=1.5, color="k"))
-    ax_body.text(0.72, 0.3, r"$\theta$ (nose up)", fontsize=11)
-    ax_body.plot([mf[0], mf[0]], [mf[1], mf[1] + 0.02], color="k")
-    ax_body.annotate("", xy=(a * c, -1.05), xytext=(0, -1.05),
-                     arrowprops=dict(arrowstyle="<->", color="0.3"))
-    ax_body.text(a * c / 2, -1.15, r"$a$", ha="center", va="top")
-    ax_body.annotate("", xy=(-b * c, -1.05), xytext=(0, -1.05),
-                     arrowprops=dict(arrowstyle="<->", color="0.3"))
-    ax_body.text(-b * c / 2, -1.15, r"$b$", ha="center", va="top")
-    ax_body.plot([mf[0], mr[0]], [mf[1], mr[1]], "s", ms=5, color="C2", zorder=7)
-    ax_body.text(mf[0] + 0.08, mf[1] + 0.1, r"$Z_{sf}$", fontsize=11, color="C2")
-    ax_body.text(mr[0] + 0.08, mr[1] + 0.1, r"$Z_{sr}$", fontsize=11, color="C2")
-    ax_body.text(0.1, -1.55, r"mounts: $Z_{sf}=Z_b+a\sin\theta,\quad Z_{sr}=Z_b-b\sin\theta$",
-                 ha="center", va="top", fontsize=10)
-    ax_body.text(0.25, h + 0.42, r"body $M_b,\ I_{yy}$ (rear on the left, front on the right)",
-                 ha="center", fontsize=10)
-    ax_body.set_xlim(-b - 1.0, a + 1.0)
-    ax_body.set_ylim(-1.9, h + 0.6)
-    ax_body.set_title("Body: weight and the two suspension forces", fontsize=11)
-
-    for ax, tag, name in ((ax_front, "f", "front"), (ax_rear, "r", "rear")):
-        R = 0.3
-        ax.add_patch(Circle((0, 0), R, fc="0.3", alpha=0.35, ec="k"))
-        ax.plot([0], [0], "o", ms=6, mfc="w", mec="k", zorder=7)
-        ax.add_patch(Rectangle((-0.9, -1.12), 1.8, 0.07, fc="0.6", ec="none"))
-        ax.text(0.0, -1.2, "road (moves the tire's lower end)", ha="center", va="top",
-                fontsize=9, color="0.35")
-        F = "F_" + tag
-        # The suspension pushes the wheel down with -F (Newton's third law).
-        _arrow(ax, (0.0, R + 0.6), (0.0, R), rf"$-{F}$", "C2", offset=(0.06, 0.35))
-        _arrow(ax, (0.0, -R - 0.6), (0.0, -R), rf"$F_{{t{tag}}}$", "C1", offset=(0.06, -0.3))
-        _arrow(ax, (-0.45, 0.0), (-0.45, -0.55), rf"$M_{{u{tag}}}\,g$", "C3",
-               offset=(-0.06, -0.05), ha="right")
-        _arrow(ax, (0.5, 0.0), (0.5, 0.45), rf"$Z_{{u{tag}}}$", "k", offset=(0.05, 0.0))
-        _arrow(ax, (0.62, -1.05), (0.62, -0.7), rf"$H_{tag}$", "0.35", offset=(0.05, 0.0))
-        ax.set_xlim(-1.2, 1.3)
-        ax.set_ylim(-1.45, 1.15)
-        ax.set_title(f"{name.capitalize()} wheel $M_{{u{tag}}}$", fontsize=11)
-    for ax in axes:
-        ax.set_aspect("equal")
-        ax.axis("off")
