@@ -7,6 +7,7 @@ browser skips the tests, unless ``SUSPENSION_REQUIRE_BROWSER=1`` (set by
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import secrets
@@ -132,13 +133,13 @@ def _stop(server: LabServer) -> None:
         pass
 
 
-@pytest.fixture(scope="session")
-def lab_server(tmp_path_factory):
-    """JupyterLab on 127.0.0.1 with a random token and private config, serving copies."""
-    base = tmp_path_factory.mktemp("jupyterlab")
+@contextlib.contextmanager
+def running_lab(base: Path, notebooks: Path = NOTEBOOK_DIR):
+    """JupyterLab on 127.0.0.1 with a random token and private config, serving
+    copies of ``notebooks`` from ``base`` (also used by ``benchmarks/``)."""
     root = base / "notebooks"
     # The whole directory, so that files a lesson reads next to it are there too.
-    shutil.copytree(NOTEBOOK_DIR, root, ignore=shutil.ignore_patterns(".ipynb_checkpoints"))
+    shutil.copytree(notebooks, root, ignore=shutil.ignore_patterns(".ipynb_checkpoints"))
     settings = base / "lab-settings"
     for name, values in LAB_SETTINGS.items():
         path = settings / name
@@ -165,6 +166,13 @@ def lab_server(tmp_path_factory):
         yield server
     finally:
         _stop(server)
+
+
+@pytest.fixture(scope="session")
+def lab_server(tmp_path_factory):
+    """JupyterLab on 127.0.0.1 with a random token and private config, serving copies."""
+    with running_lab(tmp_path_factory.mktemp("jupyterlab")) as server:
+        yield server
 
 
 @pytest.fixture(scope="session")

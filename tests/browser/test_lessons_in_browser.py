@@ -48,7 +48,7 @@ RUN_ALL_TIMEOUT = 300.0       # s, lessons run in well under a minute under nbma
 STATUS_BAR = "#jp-main-statusbar"
 KERNEL_IDLE = "Python 3 (ipykernel) | Idle"
 PROMPT = ".jp-Notebook .jp-CodeCell .jp-InputPrompt"
-EXPLORER = ".jp-OutputArea-output .widget-vbox:has(> .widget-image)"
+EXPLORER = ".jp-OutputArea-output .suspension-explorer"
 ERROR_OUTPUTS = ('.jp-OutputArea-output[data-mime-type="application/vnd.jupyter.error"]',
                  '.jp-OutputArea-output[data-mime-type="application/vnd.jupyter.stderr"]'
                  ':has-text("Traceback")',

@@ -1,42 +1,76 @@
-"""What every explorer shares: sliders, one reused figure, a PNG image widget.
+"""What every explorer shares: labeled controls, one reused figure, a browser view.
 
 An explorer owns one matplotlib ``Figure`` (made without pyplot, so it never
-appears twice and works with any backend) and shows it as an
-``ipywidgets.Image``. A slider move calls :meth:`Explorer.update`, which
-recomputes through the library, moves the data of the existing artists and
-re-renders the PNG: no new figure, no Output widget. ``update`` is a plain
-method, so ``benchmarks/`` can time exactly what a slider move costs.
+appears twice and works with any backend). A slider move calls
+:meth:`Explorer.update`, which recomputes through the library and moves the
+data of the existing artists. ``update`` is a plain method, so ``benchmarks/``
+can time exactly what a slider move costs in the kernel.
 
-Rendering text (tick labels, titles, legends) is most of the cost of a
-matplotlib draw. So the static part of the figure is drawn once and kept as a
-bitmap; a slider move only restores that bitmap and draws the artists that
-changed (blitting). Subclasses mark those artists with :meth:`Explorer.dynamic`
-and change axis limits only through :meth:`Explorer.set_limits`, which asks for
-a full redraw when the limits really change. An explorer that registers no
-dynamic artist is simply redrawn in full at every update.
+What reaches the browser (see ``_view``): the static part of the figure (axes,
+ticks, labels, legends) as a PNG at twice its CSS size, drawn and sent only
+when it changes, and at every move only the moving artists' data, drawn on a
+canvas at the screen's pixel ratio. Subclasses mark those artists with
+:meth:`Explorer.dynamic` (``Line2D`` or ``Text``) and change axis limits only
+through :meth:`Explorer.set_limits` / :meth:`Explorer.autoscale`, which ask for
+a new static layer when the limits really change. Legends and notes that must
+stay readable belong outside the axes or among the moving artists (drawn last).
+
+Displayed, an explorer is its widget; static renderers (nbconvert HTML, GitHub)
+show instead a PNG of the start state, captioned that the controls need a
+running kernel (``_repr_mimebundle_``).
 """
 
 from __future__ import annotations
 
+import base64
 import io
+import time
 
 import ipywidgets as widgets
+import matplotlib
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
-from PIL import Image
+from PIL import Image, ImageDraw, ImageFont
 
-__all__ = ["Explorer", "slider", "nice_limits"]
+from ._controls import Row, parse_number, slider, unit_html
+from ._view import FigureView, png_bytes, serialize
+
+__all__ = ["Explorer", "slider", "nice_limits", "parse_number", "unit_html", "status_items",
+           "PLOT_WIDTH"]
+
+# Compact rows, so that an explorer with its controls and plots fits the ~600 px
+# of notebook area a 1280x720 laptop screen leaves under JupyterLab's bars.
+CSS = """<style>
+.suspension-explorer .suspension-control { height: 26px; margin: 0; }
+.suspension-explorer .suspension-label { line-height: 1.1; font-size: 12px; margin: 0 4px 0 0; }
+.suspension-explorer .suspension-label .widget-html-content { white-space: normal;
+  line-height: 1.1; height: auto; }
+.suspension-explorer .widget-text input { height: 22px; font-size: 12px; padding: 0 4px; }
+.suspension-explorer .widget-text, .suspension-explorer .widget-slider,
+.suspension-explorer .widget-dropdown { height: 24px; margin: 1px 2px; }
+.suspension-explorer .widget-dropdown select { height: 22px; font-size: 12px; }
+.suspension-explorer .suspension-disabled { opacity: 0.45; }
+.suspension-explorer .suspension-status .widget-html-content,
+.suspension-explorer .suspension-notice .widget-html-content { white-space: normal;
+  line-height: 1.35; font-size: 12px; height: auto; }
+</style>"""
+
+#: what every explorer's figure uses: sizes that stay readable at 820 CSS px wide
+RC = {"font.size": 9.0, "axes.titlesize": 9.5, "axes.labelsize": 9.0, "legend.fontsize": 8.0,
+      "xtick.labelsize": 8.5, "ytick.labelsize": 8.5, "axes.formatter.useoffset": False,
+      "axes.formatter.limits": (-4, 5), "legend.handlelength": 1.6,
+      "legend.borderaxespad": 0.3}
+PLOT_WIDTH = 8.2  # inch: 820 CSS px, the notebook area of a 1280 px screen with the file browser
 
 
-def slider(name: str, unit: str, min: float, max: float, step: float, value: float,
-           fmt: str = ".3g") -> widgets.FloatSlider:
-    """A float slider labeled ``name [unit]``, updating while it is dragged."""
-    label = f"{name} [{unit}]" if unit else name
-    return widgets.FloatSlider(value=value, min=min, max=max, step=step, description=label,
-                               readout_format=fmt, continuous_update=True,
-                               style={"description_width": "8em"},
-                               layout=widgets.Layout(width="26em"))
+def status_items(*items: str, sep: str = "; ") -> str:
+    """A status line that wraps only between ``items``, never inside one."""
+    return sep.join(f"<span style='white-space:nowrap'>{item}</span>" for item in items if item)
+
+
+STATIC_CAPTION = ("Start state only: the controls of this explorer need a running kernel "
+                  "(open the notebook in JupyterLab and run it).")
 
 
 def nice_limits(low: float, high: float, margin: float = 0.05) -> tuple[float, float]:
@@ -53,28 +87,68 @@ def nice_limits(low: float, high: float, margin: float = 0.05) -> tuple[float, f
             float(np.ceil((high + margin * (high - low)) / step) * step))
 
 
+class _Picture:
+    """``explorer.image.value``: the figure as currently shown, as PNG bytes."""
+
+    def __init__(self, explorer):
+        self._explorer = explorer
+
+    @property
+    def value(self) -> bytes:
+        return self._explorer.png()
+
+
 class Explorer:
     """Base class: subclasses build ``self.fig`` and implement ``_draw(**values)``.
 
     controls  ``{parameter name: widget}``; each widget's value is passed to
-              ``_draw`` under that name
-    figsize   figure size [inch]; rendered at ``dpi`` (72) pixels per inch
+              ``_draw`` under that name (sliders from :func:`slider` carry their
+              label, unit and number format; others their ``description``)
+    figsize   figure size [inch] at ``css_dpi`` CSS pixels per inch: the size
+              on the page, whatever the screen; rendered at ``pixel_ratio``
+    columns   columns of controls above the figure; 0: one column beside it
     """
 
-    dpi = 72
+    css_dpi = 100       # CSS px per inch of figsize
+    pixel_ratio = 2     # background PNG pixels per CSS px (sharp at device pixel ratio 2)
 
-    def __init__(self, controls: dict, figsize=(9.0, 4.0)):
+    def __init__(self, controls: dict, figsize=(PLOT_WIDTH, 3.4), columns: int = 3,
+                 control_width: str = "266px"):
         self.controls = dict(controls)
-        self.fig = Figure(figsize=figsize, dpi=self.dpi, layout="constrained")
+        self.fig = Figure(figsize=figsize, dpi=self.css_dpi * self.pixel_ratio,
+                          layout="constrained")
         self.canvas = FigureCanvasAgg(self.fig)
-        self.image = widgets.Image(format="png")
-        self.message = widgets.HTML()
+        width, height = (round(v * self.css_dpi) for v in figsize)
+        self.view = FigureView(width=width, height=height,
+                               figure_width=round(figsize[0] * self.fig.dpi))
+        self.view.add_class("suspension-plot")
+        self.image = _Picture(self)
+        self.message = widgets.HTML(layout=widgets.Layout(width=f"{width}px"))
+        self.message.add_class("suspension-status")
+        self.notice = widgets.HTML()
+        self.notice.add_class("suspension-notice")
+        self.rows = {name: self._row(control) for name, control in self.controls.items()}
+        self._columns, self._control_width = columns, control_width
         self._dynamic = []
         self._background = None
-        self._build()
+        self._background_changed = False
+        self._png = None
+        self.timing = {}
+        with matplotlib.rc_context(RC):
+            self._build()
         for control in self.controls.values():
             control.observe(self._on_change, names="value")
         self.update(**self.values())
+
+    def _row(self, control) -> Row:
+        label = getattr(control, "_label", None) or control.description
+        unit = getattr(control, "_unit", "")
+        fmt = getattr(control, "readout_format", ".3g")
+        control.description = ""
+        if isinstance(control, (widgets.IntSlider, widgets.SelectionSlider, widgets.FloatSlider)):
+            control.readout = False
+            control.layout = widgets.Layout(width="auto", flex="1 1 8em", min_width="6em")
+        return Row(control, label, unit, fmt, notice=self.notice)
 
     # --- for subclasses ---------------------------------------------------
     def _build(self) -> None:
@@ -86,14 +160,14 @@ class Explorer:
         raise NotImplementedError
 
     def dynamic(self, *artists):
-        """Mark artists whose data change with the sliders (drawn on every update)."""
+        """Mark artists whose data change with the sliders (sent at every update)."""
         for artist in artists:
             artist.set_animated(True)
             self._dynamic.append(artist)
         return artists[0] if len(artists) == 1 else artists
 
     def set_limits(self, ax, xlim=None, ylim=None) -> None:
-        """Set axis limits; a real change triggers one full redraw of the figure."""
+        """Set axis limits; a real change triggers one full redraw of the static layer."""
         for lim, get, put in ((xlim, ax.get_xlim, ax.set_xlim), (ylim, ax.get_ylim, ax.set_ylim)):
             if lim is not None and not np.allclose(get(), lim, rtol=1e-9, atol=0):
                 put(lim)
@@ -116,6 +190,9 @@ class Explorer:
         """Ask for a full redraw at the next update (e.g. after changing a text)."""
         self._background = None
 
+    def _after_full_draw(self) -> None:
+        """Hook: the static layer was just drawn in full (layout may have moved)."""
+
     # --- the update cycle -----------------------------------------------------
     def values(self) -> dict:
         """The current control values."""
@@ -123,34 +200,71 @@ class Explorer:
 
     def update(self, **values) -> None:
         """Recompute and redraw for ``values`` (what one slider move does)."""
+        start = time.perf_counter()
         status = self._draw(**values)
         self.message.value = status or ""
+        computed = time.perf_counter()
         self._render()
+        self.timing = {"compute_ms": 1e3 * (computed - start),
+                       "render_ms": 1e3 * (time.perf_counter() - computed),
+                       "background": self._background_changed}
 
     def _render(self) -> None:
-        if not self._dynamic:
+        start = time.perf_counter()
+        if self._background is None:
+            # The static layer: everything but the dynamic artists (constrained
+            # layout runs again here, so labels follow the tick labels' width).
             self.canvas.draw()
-        else:
-            if self._background is None:
-                # The static layer: everything but the dynamic artists, once.
-                self.canvas.draw()
-                self._background = self.canvas.copy_from_bbox(self.fig.bbox)
-            else:
-                self.canvas.restore_region(self._background)
+            self._background = self.canvas.copy_from_bbox(self.fig.bbox)
+            self._background_changed = True
+            self._after_full_draw()
+        drawn = time.perf_counter()
+        background = None
+        if self._background_changed:
+            background = png_bytes(self.canvas.buffer_rgba(), self.canvas.get_width_height())
+            self._background_changed = False
+        encoded = time.perf_counter()
+        shapes, points = serialize(self._dynamic, self.fig)
+        view = self.view
+        with view.hold_sync():
+            if background is not None and background != view.background:
+                view.background = background
+                view.background_id += 1
+            view.shapes = shapes
+            view.points = points
+            view.frame += 1
+            view.timing = {"draw_ms": 1e3 * (drawn - start),
+                           "encode_ms": 1e3 * (encoded - drawn),
+                           "serialize_ms": 1e3 * (time.perf_counter() - encoded),
+                           "bytes": len(points) + (len(background) if background else 0),
+                           "t_kernel": time.time()}
+        self._png = None
+
+    def png(self) -> bytes:
+        """The figure as currently shown (static layer and moving artists), as PNG bytes."""
+        if self._png is None:
+            self.canvas.restore_region(self._background)
             for artist in self._dynamic:
                 if artist.get_visible():
                     self.fig.draw_artist(artist)
-        width, height = self.canvas.get_width_height()
-        frame = Image.frombuffer("RGBA", (width, height), self.canvas.buffer_rgba(),
-                                 "raw", "RGBA", 0, 1)
-        buffer = io.BytesIO()
-        # Fast PNG settings: the image is sent to the browser once and thrown away.
-        frame.convert("RGB").save(buffer, format="png", compress_level=1)
-        self.image.value = buffer.getvalue()
+            self._png = png_bytes(self.canvas.buffer_rgba(), self.canvas.get_width_height())
+            self.canvas.restore_region(self._background)  # the buffer stays the static layer
+        return self._png
 
-    def png(self) -> bytes:
-        """The figure as currently shown, as PNG bytes."""
-        return bytes(self.image.value)
+    def static_png(self) -> bytes:
+        """The current picture captioned for static renderers: the controls need a kernel."""
+        picture = Image.open(io.BytesIO(self.png())).convert("RGB")
+        from matplotlib import font_manager
+        size = round(12 * self.pixel_ratio)
+        font = ImageFont.truetype(font_manager.findfont("DejaVu Sans"), size)
+        strip = round(2.2 * size)
+        out = Image.new("RGB", (picture.width, picture.height + strip), "white")
+        out.paste(picture, (0, strip))
+        ImageDraw.Draw(out).text((round(0.6 * size), round(0.5 * size)), STATIC_CAPTION,
+                                 fill=(90, 90, 90), font=font)
+        buffer = io.BytesIO()
+        out.save(buffer, format="png", optimize=True)
+        return buffer.getvalue()
 
     def _on_change(self, _change) -> None:
         self.update(**self.values())
@@ -158,10 +272,33 @@ class Explorer:
     @property
     def widget(self) -> widgets.Widget:
         """The whole explorer: controls, status line and figure."""
-        box = widgets.GridBox(list(self.controls.values()),
-                              layout=widgets.Layout(grid_template_columns="repeat(2, 27em)"))
-        return widgets.VBox([box, self.message, self.image])
+        rows = [row.widget for row in self.rows.values()]
+        if self._columns:
+            box = widgets.GridBox(rows, layout=widgets.Layout(
+                grid_template_columns=f"repeat({self._columns}, {self._control_width})",
+                grid_gap="0px 10px", width="max-content"))
+            parts = [widgets.HTML(CSS), box, self.notice, self.view, self.message]
+            whole = widgets.VBox(parts)
+        else:
+            controls = widgets.VBox(rows + [self.notice], layout=widgets.Layout(
+                width=self._control_width, min_width=self._control_width, margin="0 1em 0 0"))
+            whole = widgets.HBox([widgets.HTML(CSS, layout=widgets.Layout(display="none")),
+                                  controls, widgets.VBox([self.view, self.message])])
+        whole.add_class("suspension-explorer")
+        return whole
 
-    def _ipython_display_(self):
-        from IPython.display import display
-        display(self.widget)
+    def _repr_mimebundle_(self, include=None, exclude=None):
+        """The widget for JupyterLab; a captioned PNG for renderers without a kernel
+        (nbconvert skips a widget view whose state was not saved, GitHub too)."""
+        widget = self.widget
+        data = widget._repr_mimebundle_(include=include, exclude=exclude)
+        if isinstance(data, tuple):
+            data, metadata = data
+        else:
+            metadata = {}
+        data = dict(data)
+        data["image/png"] = base64.b64encode(self.static_png()).decode("ascii")
+        data["text/plain"] = f"{type(self).__name__}: {STATIC_CAPTION}"
+        metadata = dict(metadata or {})
+        metadata["image/png"] = {"width": self.view.width}
+        return data, metadata

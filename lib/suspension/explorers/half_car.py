@@ -31,7 +31,7 @@ from matplotlib.transforms import Bbox, IdentityTransform
 from .. import roads
 from .._model import check_value
 from ..half_car import GRAVITY, HalfCar
-from ._base import Explorer, nice_limits, slider
+from ._base import PLOT_WIDTH, Explorer, nice_limits, slider, status_items
 
 __all__ = ["HalfCarExplorer", "ROADS", "make_road"]
 
@@ -44,6 +44,15 @@ T_START = 0.1   # time the front wheel meets the step or bump [s]
 T_END = 4.0     # length of the simulated window [s]
 DT = 2e-3       # simulation sample interval [s] (exact at the samples; see HalfCar.simulate)
 EVERY = 4       # plot every fourth sample (8 ms): 501 points per line, 13 per wheel-hop cycle
+TRAVEL_LIMIT = 0.10  # suspension travel the status warns beyond [m] (a typical car's bump stop)
+_ABOVE = {"loc": "lower left", "bbox_to_anchor": (0.0, 1.0), "frameon": False,
+          "borderaxespad": 0.1, "handlelength": 1.2, "columnspacing": 0.8,
+          "handletextpad": 0.4, "fontsize": 7.5}
+#: full labels of the sliders (the unit is added from the ranges)
+LABELS = {"Mb": "body mass Mb", "Iyy": "pitch inertia Iyy", "a": "CG to front a",
+          "b": "CG to rear b", "Muf": "front wheel Muf", "Mur": "rear wheel Mur",
+          "Ksf": "front spring Ksf", "Ksr": "rear spring Ksr", "Cdf": "front damper Cdf",
+          "Cdr": "rear damper Cdr", "Ktf": "front tire Ktf", "Ktr": "rear tire Ktr"}
 
 
 def make_road(kind: str, height: float, length: float, speed: float) -> dict:
@@ -92,61 +101,61 @@ class HalfCarExplorer(Explorer):
     def __init__(self, car: HalfCar | None = None, road: str = "front step",
                  height: float = 0.15, length: float = 0.5, speed: float = 10.0):
         car = HalfCar.seed() if car is None else car
-        controls = {name: slider(name, unit, lo, hi, step, getattr(car, name), fmt=fmt)
+        controls = {name: slider(name, unit, lo, hi, step, getattr(car, name), fmt=fmt,
+                                 label=LABELS[name])
                     for name, (unit, lo, hi, step, fmt) in _ranges().items()}
-        controls["road"] = widgets.Dropdown(options=ROADS, value=road, description="road",
-                                            style={"description_width": "8em"},
-                                            layout=widgets.Layout(width="26em"))
-        controls["height"] = slider("height", "m", 0.01, 0.20, 0.005, height, fmt=".3f")
+        controls["road"] = widgets.Dropdown(options=ROADS, value=road, description="road")
+        controls["height"] = slider("height", "m", 0.01, 0.20, 0.005, height, fmt=".3f",
+                                    label="step or bump height")
         controls["length"] = slider("bump length", "m", 0.2, 5.0, 0.05, length, fmt=".2f")
         controls["speed"] = slider("speed", "m/s", 2.0, 40.0, 0.5, speed, fmt=".1f")
         self.t = np.arange(0, round(T_END / DT) + 1) * DT
         self._stale = []      # axes whose limits changed since the last render
         self._extents = {}    # axes -> pixel box of its decorations when last drawn
-        super().__init__(controls, figsize=(10.0, 5.6))
-        # Keep the layout of the first draw: redoing the constrained layout at
-        # every full redraw doubles its cost.
-        self.fig.set_layout_engine("none")
+        super().__init__(controls, figsize=(PLOT_WIDTH, 3.55))
+
+    def _after_full_draw(self) -> None:
+        # Constrained layout ran again (labels follow the tick labels): new extents.
         renderer = self.canvas.get_renderer()
         self._extents = {ax: ax.get_tightbbox(renderer) for ax in self.fig.axes}
 
     # -- figure -------------------------------------------------------------------
     def _build(self) -> None:
-        # Room between the columns for tick labels that grow after the layout is frozen.
-        self.fig.get_layout_engine().set(wspace=0.08)
+        self.fig.get_layout_engine().set(wspace=0.04, hspace=0.02)
         axes = self.fig.subplots(2, 2, sharex=True)
         (self.ax_body, self.ax_pitch), (self.ax_wheel, self.ax_tire) = axes
         keep = self.dynamic
         ax = self.ax_body
-        ax.set_title("Body: center of gravity and corners")
-        ax.set_ylabel("height [mm]")
+        ax.set_ylabel("body [mm]")
         self.l_zb = keep(ax.plot([], [], color="C0", lw=2.0, label="Zb (CG)")[0])
         self.l_zsf = keep(ax.plot([], [], color="C1", lw=1.2, label="Zsf (front)")[0])
         self.l_zsr = keep(ax.plot([], [], color="C2", lw=1.2, label="Zsr (rear)")[0])
-        ax.legend(loc="upper right", fontsize=8)
+        ax.legend(**_ABOVE, ncols=3)
         ax = self.ax_pitch
-        ax.set_title("Pitch angle (nose up positive)")
-        ax.set_ylabel("theta [deg]")
-        self.l_theta = keep(ax.plot([], [], color="C3", lw=2.0, label="theta")[0])
-        ax.legend(loc="upper right", fontsize=8)
+        ax.set_ylabel("pitch θ [deg]")
+        self.l_theta = keep(ax.plot([], [], color="C3", lw=2.0,
+                                    label="pitch angle θ (nose up positive)")[0])
+        ax.legend(**_ABOVE)
         ax = self.ax_wheel
-        ax.set_title("Wheels and road")
-        ax.set_ylabel("height [mm]")
-        self.l_zuf = keep(ax.plot([], [], color="C1", lw=1.4, label="Zuf (front wheel)")[0])
-        self.l_zur = keep(ax.plot([], [], color="C2", lw=1.4, label="Zur (rear wheel)")[0])
-        self.l_hf = keep(ax.plot([], [], "--", color="C1", lw=0.9, label="Hf (front road)")[0])
-        self.l_hr = keep(ax.plot([], [], "--", color="C2", lw=0.9, label="Hr (rear road)")[0])
-        ax.legend(loc="upper right", fontsize=8, ncols=2)
+        ax.set_ylabel("wheels, road [mm]")
+        self.l_zuf = keep(ax.plot([], [], color="C1", lw=1.4, label="Zuf front")[0])
+        self.l_zur = keep(ax.plot([], [], color="C2", lw=1.4, label="Zur rear")[0])
+        self.l_hf = keep(ax.plot([], [], "--", color="C1", lw=0.9, label="road Hf")[0])
+        self.l_hr = keep(ax.plot([], [], "--", color="C2", lw=0.9, label="road Hr")[0])
+        ax.legend(**_ABOVE, ncols=4)
         ax.set_xlabel("time t [s]")
         ax = self.ax_tire
-        ax.set_title("Dynamic tire force / static wheel load")
-        ax.set_ylabel("ratio [-]")
-        ax.axhline(-1.0, color="0.5", lw=0.8, ls=":")
-        ax.text(T_END, -1.0, "tire leaves the road ", ha="right", va="bottom", fontsize=8,
-                color="0.4")
+        ax.set_ylabel("tire force ratio [–]")
         self.l_tf = keep(ax.plot([], [], color="C1", lw=1.4, label="front")[0])
         self.l_tr = keep(ax.plot([], [], color="C2", lw=1.4, label="rear")[0])
-        ax.legend(loc="upper right", fontsize=8)
+        # The lift-off line and its note are drawn over the traces (moving artists).
+        self.l_lift = keep(ax.axhline(-1.0, color="#b00020", lw=0.9, ls=":",
+                                      label="−1: tire leaves the road"))
+        self.lift_note = keep(ax.text(0.99, 0.04, "", transform=ax.transAxes, ha="right",
+                                      va="bottom", fontsize=7.5, color="#b00020",
+                                      bbox={"boxstyle": "round", "fc": "white",
+                                            "ec": "#b00020", "alpha": 0.9}))
+        ax.legend(**_ABOVE, ncols=3)
         ax.set_xlabel("time t [s]")
         for ax in axes.ravel():
             ax.set_xlim(0.0, T_END)
@@ -174,7 +183,25 @@ class HalfCarExplorer(Explorer):
         for ax, y in ((self.ax_body, body), (self.ax_pitch, theta), (self.ax_wheel, wheel),
                       (self.ax_tire, tire)):
             self._fit(ax, float(y.min()), float(y.max()))
-        return self._status(car, res, road, speed)
+        lift = bool(min(ratio_f.min(), ratio_r.min()) < -1.0)
+        self.lift_note.set_text("tire leaves the road" if lift else "")
+        self._enable_for(road)
+        return self._status(car, res, road, speed, lift)
+
+    def _enable_for(self, road: str) -> None:
+        """Disable the controls the chosen road does not use, and say so."""
+        unused = {"front step": ("length", "speed"), "step at speed": ("length",),
+                  "bump at speed": ()}[road]
+        for name in ("length", "speed"):
+            self.rows[name].disable(f"not used by the {road} road" if name in unused else None)
+        hint = ""
+        if unused:
+            names = " and ".join({"length": "bump length", "speed": "speed"}[n] for n in unused)
+            hint = (f"<span style='color:#666'>{names} (grayed out) "
+                    f"{'do' if len(unused) > 1 else 'does'} nothing for the road "
+                    f"&ldquo;{road}&rdquo;</span>")
+        if not self.notice.value or "grayed out" in self.notice.value:
+            self.notice.value = hint
 
     def _fit(self, ax, low: float, high: float) -> None:
         """Fit the y limits with wide hysteresis: keep them while they hold the
@@ -203,8 +230,13 @@ class HalfCarExplorer(Explorer):
                 new = ax.get_tightbbox(renderer)
                 boxes[ax] = (Bbox.union([self._extents.get(ax, new), new]).padded(2), new)
             others = [self._extents[ax] for ax in self.fig.axes if ax not in boxes]
-            if any(box.overlaps(other) for box, _ in boxes.values() for other in others):
-                # New tick labels would reach into a neighbour: redraw everything.
+            inside = self.fig.bbox
+            off_figure = any(new.x0 < inside.x0 or new.x1 > inside.x1 or new.y0 < inside.y0
+                             or new.y1 > inside.y1 for _, new in boxes.values())
+            if off_figure or any(box.overlaps(other) for box, _ in boxes.values()
+                                 for other in others):
+                # New tick labels would reach into a neighbour or off the figure:
+                # redraw everything, with a new layout.
                 self._background = None
                 self.full_redraws += 1
             else:
@@ -220,19 +252,30 @@ class HalfCarExplorer(Explorer):
                 for ax in boxes:
                     ax.draw(renderer)  # skips the animated (dynamic) artists
                 self._background = self.canvas.copy_from_bbox(self.fig.bbox)
+                self._background_changed = True
                 self.partial_redraws += 1
             for ax, (_, new) in boxes.items():
                 self._extents[ax] = new
         self._stale = []
         super()._render()
 
-    @staticmethod
-    def _status(car: HalfCar, res, road: str, speed: float) -> str:
+    def _status(self, car: HalfCar, res, road: str, speed: float, lift: bool) -> str:
         modes = ", ".join(f"f<sub>p</sub> {m.pole_frequency:.2f} Hz (&zeta; {m.damping_ratio:.2f}, "
                           f"{car.mode_kind(m)})" for m in car.modes())
-        text = (f"modes: {modes}<br>dynamic index Iyy/(Mb a b) = {car.dynamic_index():.3f}; "
-                f"peak |Zb| = {1e3 * np.max(np.abs(res['Zb'])):.1f} mm, "
-                f"peak |theta| = {math.degrees(np.max(np.abs(res['theta']))):.2f} deg")
+        items = [f"dynamic index Iyy/(Mb a b) = {car.dynamic_index():.3f}",
+                 f"peak |Zb| = {1e3 * np.max(np.abs(res['Zb'])):.1f} mm",
+                 f"peak |theta| = {math.degrees(np.max(np.abs(res['theta']))):.2f} deg"]
         if road != "front step":
-            text += f"; rear wheel {1e3 * car.wheelbase_delay(speed):.0f} ms after the front"
-        return text
+            items.append(f"rear wheel {1e3 * car.wheelbase_delay(speed):.0f} ms after the front")
+        warn = "<b style='color:#b00020'>&#9888; {}</b>".format
+        if lift:
+            items.append(warn("a tire leaves the road") + " (tire force ratio below −1; "
+                         "the linear model lets it pull)")
+        travel = max(float(np.max(np.abs(res["suspension_deflection_front"]))),
+                     float(np.max(np.abs(res["suspension_deflection_rear"]))))
+        if travel > TRAVEL_LIMIT:
+            items.append(warn(f"suspension travel {1e3 * travel:.0f} mm") +
+                         f" beyond the {1e3 * TRAVEL_LIMIT:.0f} mm to the bump stop")
+        if any(m.damping_ratio <= 1e-9 for m in car.modes()):
+            items.append(warn("undamped modes") + " (no damper: the motion never decays)")
+        return f"modes: {modes}<br>" + status_items(*items)

@@ -23,7 +23,7 @@ import numpy as np
 from .. import data
 from ..inertia import (axle_loads, dynamic_index, initial_axle_accelerations,
                        pitch_inertia, radius_of_gyration)
-from ._base import Explorer, slider
+from ._base import PLOT_WIDTH, Explorer, slider, status_items
 
 __all__ = ["InertiaExplorer"]
 
@@ -51,12 +51,13 @@ class InertiaExplorer(Explorer):
         if DI is None:
             DI = dynamic_index(radius_of_gyration(seed["Iyy"], seed["Mb"]), seed["a"], seed["b"])
         controls = {
-            "M": slider("M", "kg", 200.0, 2000.0, 5.0, M),
-            "l1": slider("l1", "m", 0.5, 2.5, 0.01, l1),
-            "l2": slider("l2", "m", 0.5, 2.5, 0.01, l2),
-            "DI": slider("DI", "-", _DI_MIN, _DI_MAX, 0.01, DI),
+            "M": slider("M", "kg", 200.0, 2000.0, 5.0, M, fmt=".0f", label="body mass M"),
+            "l1": slider("l1", "m", 0.5, 2.5, 0.01, l1, fmt=".2f", label="CG to front l1"),
+            "l2": slider("l2", "m", 0.5, 2.5, 0.01, l2, fmt=".2f", label="CG to rear l2"),
+            "DI": slider("DI", "-", _DI_MIN, _DI_MAX, 0.01, DI, fmt=".2f",
+                         label="dynamic index DI"),
         }
-        super().__init__(controls, figsize=(10.0, 4.2))
+        super().__init__(controls, figsize=(PLOT_WIDTH, 3.6), columns=2)
 
     # -- figure -----------------------------------------------------------------
     def _build(self) -> None:
@@ -83,16 +84,18 @@ class InertiaExplorer(Explorer):
                                       alpha=0.85, label="M/2 at \u00b1k")[0])
         self._k_two_mass = keep(ax.plot([], [], "|", color="tab:blue", ms=18, mew=2,
                                         ls="none", label="\u00b1sqrt(l1 l2)")[0])
-        self._force = keep(ax.annotate("", xy=(1.0, _Y_BODY), xytext=(1.0, _Y_BODY + 0.7),
-                                       arrowprops=dict(arrowstyle="-|>", color="tab:red",
-                                                       lw=2)))
+        # The push F: a shaft and its head (moving artists are lines and texts).
+        self._force = keep(ax.plot([], [], color="tab:red", lw=2)[0])
+        self._force_head = keep(ax.plot([], [], "^", color="tab:red", ms=9)[0])
         self._force_label = keep(ax.text(0, 0, "F", color="tab:red", ha="left",
                                          va="bottom"))
         self._mass_labels = [keep(ax.text(0, 0, "", ha="center", va="top", fontsize=9))
                              for _ in range(2)]
-        self._summary = keep(ax.text(-3.2, 1.48, "", ha="left", va="top", fontsize=11))
-        ax.legend(loc="lower center", fontsize=8, ncols=4, framealpha=0.9,
-                  handletextpad=0.3, columnspacing=0.8)
+        # At the bottom, below the dumbbell: clear of the push F at any l1.
+        self._summary = keep(ax.text(-3.2, -1.4, "", ha="left", va="bottom", fontsize=8.5))
+        # Below the axes: the lumps and the dumbbell never cover it.
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), fontsize=8, ncols=2,
+                  frameon=False, handletextpad=0.3, columnspacing=0.8, markerscale=0.6)
 
         # Rear point over the center of gravity's acceleration: 1 - 1/DI,
         # independent of M, l1, l2 and F, so the curve itself never moves.
@@ -101,7 +104,7 @@ class InertiaExplorer(Explorer):
         bx.set_title("Rear axle point under a push at the front axle")
         bx.set_xlabel("dynamic index DI = k\u00b2/(l1 l2) [-]")
         bx.set_ylabel("a_rear / (F/M) at the first instant [-]")
-        bx.set_xlim(_DI_MIN, _DI_MAX)
+        bx.set_xlim(_DI_MIN - 0.04, _DI_MAX + 0.04)  # room for the marker at either end
         bx.set_ylim(-1.1, 0.6)
         bx.axhline(0.0, color="0.6", lw=0.8)
         bx.axvline(1.0, color="0.6", lw=0.8, ls=":")
@@ -114,6 +117,12 @@ class InertiaExplorer(Explorer):
                                       label="current body")[0])
         bx.legend(loc="lower right", fontsize=8)
         bx.grid(alpha=0.3)
+
+    @property
+    def _y_per_pt(self) -> float:
+        """Data units of the body sketch's y axis per point (a fixed axes range)."""
+        lo, hi = self.ax_body.get_ylim()
+        return (hi - lo) / (self.ax_body.bbox.height * 72.0 / self.fig.dpi)
 
     def _draw(self, *, M: float, l1: float, l2: float, DI: float) -> str:
         Mf, Mr = axle_loads(M, l1, l2)
@@ -134,19 +143,24 @@ class InertiaExplorer(Explorer):
         self._dumbbell.set_markersize(_MASS_MARKER * np.sqrt(0.5 * M / 1000.0))
         self._k_two_mass.set_data([-k_two_mass, k_two_mass], [_Y_DUMBBELL, _Y_DUMBBELL])
         # Arrow from its tail on the body (xytext) to its head above (xy): F is upwards.
-        self._force.xy = (l1, _Y_BODY + 0.8)
-        self._force.set_position((l1, _Y_BODY + 0.12))
+        self._force.set_data([l1, l1], [_Y_BODY + 0.12, _Y_BODY + 0.74])
+        self._force_head.set_data([l1], [_Y_BODY + 0.78])
         self._force_label.set_position((l1 + 0.06, _Y_BODY + 0.45))
         for label, x, value, name in ((self._mass_labels[0], l1, Mf, "Mf"),
                                       (self._mass_labels[1], -l2, Mr, "Mr")):
-            label.set_position((x, _Y_BODY - 0.22))
+            # Below the disc whatever its size: its radius in data units, plus a gap.
+            radius = (_MASS_MARKER * np.sqrt(value / 1000.0) / 2 + 3) * self._y_per_pt
+            label.set_position((x, _Y_BODY - radius))
             label.set_text(f"{name} = {value:.0f} kg")
         self._summary.set_text(f"Iyy = {Iyy:.1f} kg m\u00b2,  k = {k:.3f} m,  DI = {di:.2f}")
         self._rear_now.set_data([di], [a_rear / bounce])
 
         rear = round(a_rear, 3) + 0.0  # no "-0.000" when the rear does not move
-        return (f"Mf = {Mf:.1f} kg, Mr = {Mr:.1f} kg; Iyy = {Iyy:.1f} kg m\u00b2 "
-                f"(two-mass model: {I_two_mass:.1f}); k = {k:.3f} m "
-                f"(two-mass: sqrt(l1 l2) = {k_two_mass:.3f} m); DI = {di:.2f}. "
-                f"F = {self.force:g} N up at the front axle: CG {bounce:+.3f}, "
-                f"front axle {a_front:+.3f}, rear axle {rear:+.3f} m/s\u00b2")
+        sign = lambda v: f"{v:+.3f}".replace("-", "&minus;")  # noqa: E731
+        return status_items(
+            f"Mf = {Mf:.1f} kg, Mr = {Mr:.1f} kg",
+            f"Iyy = {Iyy:.1f} kg m\u00b2 (two-mass model: {I_two_mass:.1f} kg m\u00b2)",
+            f"k = {k:.3f} m (two-mass: sqrt(l1 l2) = {k_two_mass:.3f} m)",
+            f"DI = {di:.2f}",
+            f"F = {self.force:g} N up at the front axle:",
+            f"CG {sign(bounce)}, front axle {sign(a_front)}, rear axle {sign(rear)} m/s\u00b2")

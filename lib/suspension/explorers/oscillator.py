@@ -18,7 +18,7 @@ from matplotlib.ticker import MaxNLocator
 
 from .._model import check_value
 from ..oscillator import Oscillator
-from ._base import Explorer, slider
+from ._base import PLOT_WIDTH, Explorer, slider, status_items
 
 __all__ = ["OscillatorExplorer", "characteristic_roots"]
 
@@ -45,33 +45,38 @@ class OscillatorExplorer(Explorer):
         t_end = check_value("OscillatorExplorer", "t_end", t_end, "s")
         self.t = np.linspace(0.0, t_end, self.points)
         controls = {
-            "m": slider("m", "kg", 50.0, 600.0, 5.0, model.m, fmt=".0f"),
-            "k": slider("k", "N/m", 5000.0, 80000.0, 500.0, model.k, fmt=".0f"),
-            "b": slider("b", "N s/m", 0.0, 12000.0, 50.0, model.b, fmt=".0f"),
-            "x0": slider("x0", "m", -0.10, 0.10, 0.005, x0, fmt=".3f"),
-            "v0": slider("v0", "m/s", -1.0, 1.0, 0.05, v0, fmt=".2f"),
+            "m": slider("m", "kg", 50.0, 600.0, 5.0, model.m, fmt=".0f", label="mass m"),
+            "k": slider("k", "N/m", 5000.0, 80000.0, 500.0, model.k, fmt=".0f",
+                        label="stiffness k"),
+            "b": slider("b", "N s/m", 0.0, 12000.0, 50.0, model.b, fmt=".0f",
+                        label="damping b"),
+            "x0": slider("x0", "m", -0.10, 0.10, 0.005, x0, fmt=".3f", label="start x0"),
+            "v0": slider("v0", "m/s", -1.0, 1.0, 0.05, v0, fmt=".2f", label="start v0"),
         }
-        super().__init__(controls, figsize=(9.5, 3.8))
+        super().__init__(controls, figsize=(PLOT_WIDTH, 3.3))
 
     def _build(self) -> None:
-        # A fixed layout: the occasional full redraw (new y-limits) stays cheap.
-        self.fig.set_layout_engine(None)
-        ax = self.fig.add_axes((0.08, 0.13, 0.90, 0.78))
+        # Constrained layout, run again at each full redraw (new y-limits), so
+        # the y-label moves with the tick labels and is never cut.
+        ax = self.fig.add_subplot()
         ax.axhline(0.0, color="0.6", lw=0.8)
         # Only these change with the sliders; the base class blits them onto
         # the static layer (axes, ticks, labels, legend) drawn once.
         (self.line,) = ax.plot([], [], lw=1.8, color="C0", label="response x(t)")
         (self.env_hi,) = ax.plot([], [], "--", lw=1.0, color="C1", label="decay envelope")
         (self.env_lo,) = ax.plot([], [], "--", lw=1.0, color="C1")
-        self.label = ax.text(0.985, 0.04, "", transform=ax.transAxes, ha="right", fontsize=11,
-                             bbox={"boxstyle": "round", "fc": "white", "ec": "0.8"})
+        # Drawn after the curves (a moving artist), so they never hide it.
+        self.label = ax.text(0.985, 0.05, "", transform=ax.transAxes, ha="right", va="bottom",
+                             fontsize=9.5, bbox={"boxstyle": "round", "fc": "white", "ec": "0.8"})
         self.dynamic(self.line, self.env_hi, self.env_lo, self.label)
         ax.set_xlim(self.t[0], self.t[-1])
         ax.yaxis.set_major_locator(MaxNLocator(nbins=5, symmetric=True))
         ax.set_xlabel("time t [s]")
         ax.set_ylabel("displacement x [mm]")
-        ax.set_title("Free response of the mass-spring-damper")
-        ax.legend(loc="upper right")
+        ax.set_title("Free response of the mass-spring-damper", loc="left")
+        # Above the axes, where no curve can cover it.
+        ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), ncols=2, frameon=False,
+                  borderaxespad=0.1)
         self.ax = ax
 
     def _draw(self, m, k, b, x0, v0) -> str:
@@ -94,14 +99,15 @@ class OscillatorExplorer(Explorer):
         self.set_limits(self.ax, ylim=(-top, top))
         self.label.set_text(f"{osc.regime}, \u03b6 = {osc.zeta:.3f}")
 
-        status = (f"<b>{osc.regime}</b>: &zeta; = {osc.zeta:.3f}, "
-                  f"&omega;<sub>n</sub> = {osc.wn:.2f} rad/s ({osc.wn / (2 * math.pi):.2f} Hz), "
-                  f"&omega;<sub>d</sub> = {osc.wd:.2f} rad/s, "
-                  f"b<sub>crit</sub> = {osc.critical_damping:.0f} N s/m")
+        items = [f"<b>{osc.regime}</b>: &zeta; = {osc.zeta:.3f}",
+                 f"&omega;<sub>n</sub> = {osc.wn:.2f} rad/s ({osc.wn / (2 * math.pi):.2f} Hz)",
+                 f"&omega;<sub>d</sub> = {osc.wd:.2f} rad/s",
+                 f"b<sub>crit</sub> = {osc.critical_damping:.0f} N s/m"]
         if osc.regime == "underdamped":
-            status += f", log decrement &delta; = {osc.log_decrement:.3f}"
+            items.append(f"log decrement &delta; = {osc.log_decrement:.3f}")
         s1, s2 = characteristic_roots(osc)
-        status += f"; roots s = {_complex(s1)}, {_complex(s2)} 1/s"
+        items.append(f"roots s = {_complex(s1)}, {_complex(s2)} 1/s")
+        status = status_items(*items, sep=", ")
         return status
 
 
@@ -120,7 +126,7 @@ def characteristic_roots(osc: Oscillator) -> tuple[complex, complex]:
 
 def _complex(z: complex) -> str:
     """A root as text: real roots without a zero imaginary part, no "-0"."""
-    real = f"{z.real:.3g}".replace("-0", "0") if abs(z.real) < 5e-4 else f"{z.real:.3g}"
+    real = "0" if abs(z.real) < 5e-4 else f"{z.real:.3g}".replace("-", "&minus;")
     if z.imag == 0:
         return real
     sign = "+" if z.imag > 0 else "&minus;"

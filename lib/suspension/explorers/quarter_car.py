@@ -16,11 +16,15 @@ import numpy as np
 
 from .. import roads
 from ..quarter_car import QuarterCar
-from ._base import Explorer, slider
+from ._base import PLOT_WIDTH, Explorer, slider, status_items
 
 __all__ = ["QuarterCarExplorer"]
 
 G = 9.81  # m/s^2, for the static wheel load in the status line
+# A legend above its axes, under the title (no moving curve reaches it).
+_ABOVE = {"loc": "lower left", "bbox_to_anchor": (0.0, 1.0), "frameon": False,
+          "borderaxespad": 0.1, "handlelength": 1.2, "columnspacing": 0.8,
+          "handletextpad": 0.4, "fontsize": 7.5}
 
 
 class QuarterCarExplorer(Explorer):
@@ -41,54 +45,58 @@ class QuarterCarExplorer(Explorer):
         model = QuarterCar.seed() if model is None else model
         self.t_end = t_end
         controls = {
-            "Ms": slider("Ms", "kg", 150.0, 600.0, 5.0, model.Ms, fmt=".0f"),
-            "Mu": slider("Mu", "kg", 20.0, 100.0, 1.0, model.Mu, fmt=".0f"),
-            "Ks": slider("Ks", "N/m", 10000.0, 80000.0, 500.0, model.Ks, fmt=".0f"),
-            "bs": slider("bs", "N s/m", 0.0, 8000.0, 50.0, model.bs, fmt=".0f"),
-            "Ku": slider("Ku", "N/m", 60000.0, 300000.0, 2000.0, model.Ku, fmt=".0f"),
-            "h": slider("h", "m", 0.01, 0.3, 0.01, height, fmt=".2f"),
+            "Ms": slider("Ms", "kg", 150.0, 600.0, 5.0, model.Ms, fmt=".0f",
+                         label="body mass Ms"),
+            "Mu": slider("Mu", "kg", 20.0, 100.0, 1.0, model.Mu, fmt=".0f",
+                         label="wheel mass Mu"),
+            "Ks": slider("Ks", "N/m", 10000.0, 80000.0, 500.0, model.Ks, fmt=".0f",
+                         label="spring Ks"),
+            "bs": slider("bs", "N s/m", 0.0, 8000.0, 50.0, model.bs, fmt=".0f",
+                         label="damper bs"),
+            "Ku": slider("Ku", "N/m", 60000.0, 300000.0, 2000.0, model.Ku, fmt=".0f",
+                         label="tire Ku"),
+            "h": slider("h", "m", 0.01, 0.3, 0.01, height, fmt=".2f", label="step height h"),
         }
-        super().__init__(controls, figsize=(11.0, 3.7))
+        super().__init__(controls, figsize=(PLOT_WIDTH, 3.3))
 
     def _build(self) -> None:
-        # A fixed layout (constrained layout would cost more than the physics),
-        # and blitting: axes, ticks and legends are drawn once; a slider move
-        # redraws only the artists marked dynamic.
-        self.fig.set_layout_engine(None)
-        ax_z = self.fig.add_axes((0.075, 0.14, 0.245, 0.76))
-        ax_a = self.fig.add_axes((0.395, 0.14, 0.25, 0.76))
-        ax_f = self.fig.add_axes((0.72, 0.14, 0.27, 0.76))
+        # Constrained layout, redone only when the static layer is redrawn (new
+        # limits): labels follow the tick labels. Legends sit above the axes,
+        # where no moving curve covers them.
+        ax_z, ax_a, ax_f = self.fig.subplots(1, 3)
         keep = self.dynamic
         self.road_line = keep(ax_z.plot([], [], color="0.5", lw=1.0, label="road Zr")[0])
         self.body_line = keep(ax_z.plot([], [], color="C0", lw=1.6, label="body Zs")[0])
         self.wheel_line = keep(ax_z.plot([], [], color="C1", lw=1.0, label="wheel Zu")[0])
         ax_z.set_xlim(0.0, self.t_end)
         ax_z.set_xlabel("time t [s]")
-        ax_z.set_ylabel("height [mm]")
-        ax_z.set_title("Road step: heights")
-        ax_z.legend(loc="lower right", fontsize=8)
+        ax_z.set_ylabel("road step: height [mm]")
+        ax_z.legend(**_ABOVE, ncols=3)
 
         ax_a.axhline(0.0, color="0.6", lw=0.8)
         self.acc_line = keep(ax_a.plot([], [], color="C0", lw=1.2, label="body Zs''")[0])
         ax_a.set_xlim(0.0, self.t_end)
         ax_a.set_xlabel("time t [s]")
-        ax_a.set_ylabel("body acceleration [m/s$^2$]")
-        ax_a.set_title("Road step: body acceleration")
-        ax_a.legend(loc="upper right", fontsize=8)
+        ax_a.set_ylabel("road step: body acceleration [m/s²]")
+        self.lift_note = keep(ax_z.text(0.98, 0.04, "", transform=ax_z.transAxes, ha="right",
+                                        va="bottom", color="#b00020", fontsize=8,
+                                        bbox={"boxstyle": "round", "fc": "white",
+                                              "ec": "#b00020"}))
 
         self.fr_body = keep(ax_f.loglog([], [], color="C0", lw=1.6, label="body |Zs/Zr|")[0])
         self.fr_travel = keep(ax_f.loglog([], [], color="C2", lw=1.2,
-                                          label="susp. travel |(Zs-Zu)/Zr|")[0])
+                                          label="travel |Zs−Zu|/Zr")[0])
         self.fr_tire = keep(ax_f.loglog([], [], color="C3", lw=1.2,
-                                        label="tire defl. |(Zu-Zr)/Zr|")[0])
+                                        label="tire |Zu−Zr|/Zr")[0])
         self.mode_marks = [keep(ax_f.axvline(1.0, color="0.4", lw=0.8, ls=":"))
                            for _ in range(2)]
         ax_f.set_xlim(self.f[0], self.f[-1])
         ax_f.set_ylim(1e-3, 30.0)
         ax_f.set_xlabel("frequency f [Hz]")
-        ax_f.set_ylabel("amplitude ratio [m/m]")
-        ax_f.set_title("Frequency response (dotted: undamped $f_n$)")
-        ax_f.legend(loc="lower left", fontsize=8)
+        ax_f.set_ylabel("frequency response [m/m]")
+        self.mode_marks[0].set_label("undamped $f_n$")
+        self.fr_body.set_label("body |Zs|/Zr")
+        ax_f.legend(**_ABOVE, ncols=2)
         self.ax_z, self.ax_a = ax_z, ax_a
 
     def _draw(self, Ms, Mu, Ks, bs, Ku, h) -> str:
@@ -119,12 +127,21 @@ class QuarterCarExplorer(Explorer):
         peak_tire = float(np.max(np.abs(res["tire_force"])))
         body, wheel = modes
         # Pole frequency and damping ratio: the pair lesson 01's formulas apply to.
-        status = (f"body bounce f<sub>p</sub> = {body.pole_frequency:.2f} Hz, &zeta; = {body.damping_ratio:.2f}; "
-                f"wheel hop f<sub>p</sub> = {wheel.pole_frequency:.2f} Hz, &zeta; = {wheel.damping_ratio:.2f}; "
-                f"step: peak |Zs''| = {peak_acc:.1f} m/s<sup>2</sup>, "
-                f"peak |dynamic tire force| = {peak_tire / static_load:.2f} &times; "
-                f"static load ({static_load:.0f} N)")
+        items = [f"body bounce f<sub>p</sub> = {body.pole_frequency:.2f} Hz, "
+                 f"&zeta; = {body.damping_ratio:.2f}",
+                 f"wheel hop f<sub>p</sub> = {wheel.pole_frequency:.2f} Hz, "
+                 f"&zeta; = {wheel.damping_ratio:.2f}",
+                 f"step: peak |Zs''| = {peak_acc:.1f} m/s<sup>2</sup>",
+                 f"peak |dynamic tire force| = {peak_tire / static_load:.2f} &times; "
+                 f"static load ({static_load:.0f} N)"]
+        unstable = any(m.damping_ratio <= 0 for m in modes)
         if float(np.min(res["tire_force"])) < -static_load:
             # The linear tire pulls the wheel down; a real one would leave the road.
-            status += " &mdash; <b>the tire would leave the road</b> (the linear model lets it pull)"
-        return status
+            items.append("<b style='color:#b00020'>&#9888; the tire would leave the road</b> "
+                         "(the linear model lets it pull)")
+            self.lift_note.set_text("tire leaves the road")
+        else:
+            self.lift_note.set_text("")
+        if unstable:
+            items.append("<b style='color:#b00020'>&#9888; no damping: undamped modes</b>")
+        return status_items(*items)

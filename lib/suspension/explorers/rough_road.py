@@ -30,11 +30,18 @@ import numpy as np
 
 from .. import ride, roads
 from ..half_car import GRAVITY, HalfCar
-from ._base import Explorer, nice_limits, slider
+from ._base import PLOT_WIDTH, Explorer, nice_limits, slider, status_items
 
 __all__ = ["RoughRoadExplorer", "CLASSES"]
 
-CLASSES = ("A", "B", "C", "D", "E")   # classes a road car meets (F-H: off road)
+CLASSES = ("A", "B", "C", "D", "E")
+#: RMS dynamic tire load over the static load above which the status warns: at a
+#: third, a Gaussian tire force drops below zero (the tire leaves the road) 0.1 % of the time
+TIRE_LOAD_LIMIT = 1.0 / 3.0
+TRAVEL_LIMIT = 0.10  # peak suspension travel the status warns beyond [m] (bump stop)
+_ABOVE = {"loc": "lower left", "bbox_to_anchor": (0.0, 1.0), "frameon": False,
+          "borderaxespad": 0.1, "handlelength": 1.2, "columnspacing": 0.8,
+          "handletextpad": 0.4, "fontsize": 7.5}   # classes a road car meets (F-H: off road)
 T_END = 10.0     # simulated window [s]
 DT = 4e-3        # sample interval of the window [s]
 EVERY = 2        # plot every second sample (1251 points per line)
@@ -74,20 +81,18 @@ class RoughRoadExplorer(Explorer):
         self.car = HalfCar.seed() if car is None else car
         self.static_front = (self.car.Mb * self.car.b / self.car.wheelbase + self.car.Muf) * GRAVITY
         self.static_rear = (self.car.Mb * self.car.a / self.car.wheelbase + self.car.Mur) * GRAVITY
-        style = {"description_width": "8em"}
-        layout = widgets.Layout(width="26em")
         controls = {
             "road_class": widgets.SelectionSlider(options=CLASSES, value=road_class,
-                                                  description="road class", style=style,
-                                                  layout=layout),
+                                                  description="ISO 8608 road class"),
             "speed": slider("speed", "m/s", 10.0, 40.0, 1.0, speed, fmt=".0f"),
-            "seed": widgets.IntSlider(value=seed, min=0, max=20, description="road seed",
-                                      style=style, layout=layout),
-            "damping": slider("damping factor", "-", 0.25, 3.0, 0.05, damping, fmt=".2f"),
+            "seed": widgets.IntSlider(value=seed, min=0, max=20, description="random road seed"),
+            "damping": slider("damping", "-", 0.25, 3.0, 0.05, damping, fmt=".2f",
+                              label="damper factor (× Cdf, Cdr)"),
         }
         self._reference = self._class_a_extremes(range(controls["seed"].min,
                                                        controls["seed"].max + 1))
-        super().__init__(controls, figsize=(9.0, 5.0))
+        super().__init__(controls, figsize=(PLOT_WIDTH, 3.7), columns=2,
+                         control_width="330px")
 
     def _class_a_extremes(self, seeds) -> dict:
         """Largest class A values over the controls' ranges, to fix the axes per class.
@@ -117,24 +122,26 @@ class RoughRoadExplorer(Explorer):
             ax_road.plot([], [], lw=1.4, color="C0", label="body height Zb")[0])
         ax_road.set_xlim(0.0, T_END)
         ax_road.set_ylabel("height [mm]")
-        ax_road.set_title("Road and body")
-        ax_road.legend(loc="upper right", fontsize=8)
+        self.warn_note = self.dynamic(ax_road.text(0.99, 0.04, "", transform=ax_road.transAxes,
+                                                   ha="right", va="bottom", fontsize=7.5,
+                                                   color="#b00020", bbox={"boxstyle": "round",
+                                                   "fc": "white", "ec": "#b00020"}))
+        ax_road.legend(**_ABOVE, ncols=2)
         self.acc_line, self.acc_w_line = self.dynamic(
             ax_acc.plot([], [], lw=0.8, color="C1", label="body acceleration Zb''")[0],
             ax_acc.plot([], [], lw=1.2, color="C3", label="Wk-weighted")[0])
         ax_acc.axvspan(0.0, SKIP, color="0.92", zorder=0)
         ax_acc.set_xlabel("time t [s]")
-        ax_acc.set_ylabel("acceleration [m/s$^2$]")
-        ax_acc.set_title("Body acceleration (gray: start-up, not counted)")
-        ax_acc.legend(loc="upper right", fontsize=8)
+        ax_acc.set_ylabel("acceleration [m/s²]")
+        ax_acc.axvspan(0.0, 0.0, color="0.92", label="start-up, not counted")
+        ax_acc.legend(**_ABOVE, ncols=3)
         self.psd_line, self.psd_w_line = self.dynamic(
-            ax_psd.loglog([], [], lw=1.2, color="C1", label="body acceleration")[0],
+            ax_psd.loglog([], [], lw=1.2, color="C1", label="unweighted")[0],
             ax_psd.loglog([], [], lw=1.6, color="C3", label="Wk-weighted")[0])
         ax_psd.set_xlim(F_PSD[0], F_PSD[-1])
         ax_psd.set_xlabel("frequency f [Hz]")
-        ax_psd.set_ylabel("PSD [(m/s$^2$)$^2$/Hz]")
-        ax_psd.set_title("Long-ride spectrum (frequency domain)")
-        ax_psd.legend(loc="lower center", fontsize=8)
+        ax_psd.set_ylabel("long-ride PSD of body acceleration [(m/s²)²/Hz]")
+        ax_psd.legend(**_ABOVE, ncols=2)
         ax_psd.grid(True, which="major", color="0.9")
         self.ax_road, self.ax_acc, self.ax_psd = ax_road, ax_acc, ax_psd
 
@@ -182,10 +189,20 @@ class RoughRoadExplorer(Explorer):
         window_aw = float(ride.rms(acc_w[keep]))
         peak_travel = scale * max(ride.working_space(res["suspension_deflection_front"][keep]).peak,
                                   ride.working_space(res["suspension_deflection_rear"][keep]).peak)
-        return (f"<b>class {road_class}, {speed:.0f} m/s, damping x{damping:.2f}</b> "
-                f"(long ride): body RMS {a_rms:.2f} m/s&sup2;, weighted a<sub>w</sub> = "
-                f"{a_w:.2f} m/s&sup2; (<i>{ride.comfort_label(a_w)}</i>); dynamic tire load "
-                f"front {dtl_f:.2f}, rear {dtl_r:.2f}; RMS travel front {1e3 * travel_f:.1f} mm, "
-                f"rear {1e3 * travel_r:.1f} mm.<br>This window (seed {int(seed)}): "
-                f"a<sub>w</sub> = {window_aw:.2f} m/s&sup2;, peak travel "
-                f"{1e3 * peak_travel:.1f} mm")
+        warn = "<b style='color:#b00020'>&#9888; {}</b>".format
+        items = [f"<b>class {road_class}, {speed:.0f} m/s, damping &times;{damping:.2f}</b> "
+                 f"(long ride): body RMS {a_rms:.2f} m/s&sup2;",
+                 f"weighted a<sub>w</sub> = {a_w:.2f} m/s&sup2; "
+                 f"(<i>{ride.comfort_label(a_w)}</i>)",
+                 f"dynamic tire load front {dtl_f:.2f}, rear {dtl_r:.2f}",
+                 f"RMS travel front {1e3 * travel_f:.1f} mm, rear {1e3 * travel_r:.1f} mm"]
+        self.warn_note.set_text("tires leave the road often"
+                                if max(dtl_f, dtl_r) > TIRE_LOAD_LIMIT else "")
+        if max(dtl_f, dtl_r) > TIRE_LOAD_LIMIT:
+            items.append(warn("the tires leave the road often") +
+                         f" (dynamic tire load above {TIRE_LOAD_LIMIT:.2f})")
+        window = [f"This window (seed {int(seed)}): a<sub>w</sub> = {window_aw:.2f} m/s&sup2;",
+                  f"peak travel {1e3 * peak_travel:.1f} mm"]
+        if peak_travel > TRAVEL_LIMIT:
+            window.append(warn(f"beyond the {1e3 * TRAVEL_LIMIT:.0f} mm to the bump stop"))
+        return status_items(*items) + ".<br>" + status_items(*window, sep=", ")

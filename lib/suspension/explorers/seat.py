@@ -19,7 +19,7 @@ import numpy as np
 
 from .. import roads
 from ..seat_quarter_car import SeatQuarterCar
-from ._base import Explorer, slider
+from ._base import PLOT_WIDTH, Explorer, slider, status_items
 
 __all__ = ["SeatExplorer"]
 
@@ -44,11 +44,14 @@ class SeatExplorer(Explorer):
         self.height = height
         self.t_end = t_end
         controls = {
-            "Kse": slider("Kse", "N/m", 2000.0, 40000.0, 500.0, self.model.Kse, fmt=".0f"),
-            "bse": slider("bse", "N s/m", 0.0, 6000.0, 50.0, self.model.bse, fmt=".0f"),
-            "Mse": slider("Mse", "kg", 50.0, 150.0, 1.0, self.model.Mse, fmt=".0f"),
+            "Kse": slider("Kse", "N/m", 2000.0, 40000.0, 500.0, self.model.Kse, fmt=".0f",
+                          label="seat spring Kse"),
+            "bse": slider("bse", "N s/m", 0.0, 6000.0, 50.0, self.model.bse, fmt=".0f",
+                          label="seat damper bse"),
+            "Mse": slider("Mse", "kg", 50.0, 150.0, 1.0, self.model.Mse, fmt=".0f",
+                          label="seat + driver Mse"),
         }
-        super().__init__(controls, figsize=(10.0, 4.0))
+        super().__init__(controls, figsize=(PLOT_WIDTH, 3.6))
 
     @staticmethod
     def _transmissibility(model: SeatQuarterCar, f) -> np.ndarray:
@@ -56,27 +59,26 @@ class SeatExplorer(Explorer):
         return np.abs(fr["seat_acceleration"] / fr["body_acceleration"])
 
     def _build(self) -> None:
-        # Fixed margins: a layout pass would cost more than the redraw itself.
-        self.fig.set_layout_engine(None)
+        # Constrained layout, redone with each new static layer (new limits):
+        # labels follow the tick labels. Legends above the axes, clear of the curves.
         ax, bx = self.fig.subplots(1, 2)
-        self.fig.subplots_adjust(left=0.08, right=0.985, bottom=0.13, top=0.91, wspace=0.22)
         self.ax_t, self.ax_f = ax, bx
 
-        ax.set_title(f"Accelerations after a {self.height:g} m road step")
+        ax.set_ylabel(f"acceleration after a {self.height:g} m step [m/s\u00b2]")
         ax.set_xlabel("time t [s]")
-        ax.set_ylabel("vertical acceleration [m/s\u00b2]")
         ax.set_xlim(0.0, self.t_end)
         ax.axhline(0.0, color="0.6", lw=0.8)
         self.body_line = self.dynamic(ax.plot([], [], color="C0", lw=1.4,
                                               label="body Zs''")[0])
         self.seat_line = self.dynamic(ax.plot([], [], color="C3", lw=1.8,
                                               label="driver Zse''")[0])
-        ax.legend(loc="upper right", fontsize=9)
+        ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), ncols=2, frameon=False,
+                  borderaxespad=0.1, fontsize=7.5)
         ax.grid(alpha=0.3)
 
-        bx.set_title("Seat transmissibility |Zse''/Zs''|")
+
         bx.set_xlabel("frequency f [Hz]")
-        bx.set_ylabel("driver / body acceleration [-]")
+        bx.set_ylabel("transmissibility |Zse''/Zs''| [–]")
         bx.set_xscale("log")
         bx.set_yscale("log")
         bx.set_xlim(self.f[0], self.f[-1])
@@ -88,7 +90,8 @@ class SeatExplorer(Explorer):
                                             label="this seat")[0])
         self.f_mark = self.dynamic(bx.axvline(1.0, color="C2", lw=1.0,
                                               label="seat on rigid body fn"))
-        bx.legend(loc="lower left", fontsize=9)
+        bx.legend(loc="lower left", bbox_to_anchor=(0.0, 1.0), ncols=2, frameon=False,
+                  borderaxespad=0.1, fontsize=7.5)
         bx.grid(alpha=0.3)
 
     def _draw(self, *, Kse: float, bse: float, Mse: float) -> str:
@@ -111,8 +114,9 @@ class SeatExplorer(Explorer):
         kind = "overdamped" if zeta >= 1 else "underdamped"
         peak_seat = float(np.max(np.abs(a_seat)))
         peak_body = float(np.max(np.abs(a_body)))
-        return (f"seat on a rigid body: f<sub>n</sub> = {fn:.2f} Hz, &zeta; = {zeta:.2f} "
-                f"({kind}); seat mode of the car: f<sub>p</sub> = {mode.pole_frequency:.2f} Hz, "
-                f"&zeta; = {mode.damping_ratio:.2f}; peak |acceleration|: driver "
-                f"{peak_seat:.1f} m/s\u00b2, body {peak_body:.1f} m/s\u00b2 "
-                f"(driver/body {peak_seat / peak_body:.2f})")
+        return status_items(
+            f"seat on a rigid body: f<sub>n</sub> = {fn:.2f} Hz, &zeta; = {zeta:.2f} ({kind})",
+            f"seat mode of the car: f<sub>p</sub> = {mode.pole_frequency:.2f} Hz, "
+            f"&zeta; = {mode.damping_ratio:.2f}",
+            f"peak |acceleration|: driver {peak_seat:.1f} m/s\u00b2, body {peak_body:.1f} m/s\u00b2 "
+            f"(driver/body {peak_seat / peak_body:.2f})")

@@ -1,0 +1,197 @@
+// The browser side of suspension.explorers._view.FigureView (an anywidget).
+//
+// Three stacked layers of one fixed CSS size: the static background (a PNG at
+// twice the CSS size, sent only when axes, ticks or labels change), a canvas
+// with the moving lines, markers and texts drawn from their data (sent at every
+// slider move as one binary Float32 buffer plus a small JSON list of shapes), and
+// nothing else: legends sit outside the axes, so no moving curve covers them.
+// Coordinates arrive in figure pixels (origin top left) of the background PNG.
+
+function floats(view) {
+  if (!view || view.byteLength === 0) return new Float32Array(0);
+  const bytes = new Uint8Array(view.buffer, view.byteOffset, view.byteLength).slice();
+  return new Float32Array(bytes.buffer);
+}
+
+function dashes(ctx, dash) {
+  ctx.setLineDash(dash && dash.length ? dash : []);
+}
+
+function marker(ctx, kind, x, y, r) {
+  ctx.beginPath();
+  switch (kind) {
+    case "|": ctx.moveTo(x, y - r); ctx.lineTo(x, y + r); ctx.stroke(); return;
+    case "_": ctx.moveTo(x - r, y); ctx.lineTo(x + r, y); ctx.stroke(); return;
+    case "x": case "X": case "+":
+      if (kind === "+") { ctx.moveTo(x - r, y); ctx.lineTo(x + r, y); ctx.moveTo(x, y - r); ctx.lineTo(x, y + r); }
+      else { ctx.moveTo(x - r, y - r); ctx.lineTo(x + r, y + r); ctx.moveTo(x - r, y + r); ctx.lineTo(x + r, y - r); }
+      ctx.stroke(); return;
+    case "^": ctx.moveTo(x, y - r); ctx.lineTo(x + r * 0.87, y + r * 0.5); ctx.lineTo(x - r * 0.87, y + r * 0.5); break;
+    case "v": ctx.moveTo(x, y + r); ctx.lineTo(x + r * 0.87, y - r * 0.5); ctx.lineTo(x - r * 0.87, y - r * 0.5); break;
+    case "s": ctx.rect(x - r * 0.8, y - r * 0.8, 1.6 * r, 1.6 * r); break;
+    case "D": ctx.moveTo(x, y - r); ctx.lineTo(x + r, y); ctx.lineTo(x, y + r); ctx.lineTo(x - r, y); break;
+    default: ctx.arc(x, y, r, 0, 2 * Math.PI);
+  }
+  ctx.closePath();
+  ctx.fill();
+  ctx.stroke();
+}
+
+function roundRect(ctx, x, y, w, h, r) {
+  ctx.beginPath();
+  ctx.moveTo(x + r, y);
+  ctx.arcTo(x + w, y, x + w, y + h, r);
+  ctx.arcTo(x + w, y + h, x, y + h, r);
+  ctx.arcTo(x, y + h, x, y, r);
+  ctx.arcTo(x, y, x + w, y, r);
+  ctx.closePath();
+}
+
+function text(ctx, s) {
+  const lines = s.text.split("\n");
+  ctx.font = `${s.weight || "normal"} ${s.size}px ${s.family}`;
+  const lh = 1.2 * s.size;
+  const widths = lines.map((l) => ctx.measureText(l).width);
+  const w = Math.max(...widths), h = lh * lines.length;
+  let x0 = s.x - (s.ha === "center" ? w / 2 : s.ha === "right" ? w : 0);
+  let y0 = s.y - (s.va === "center" || s.va === "center_baseline" ? h / 2 : s.va === "bottom" || s.va === "baseline" ? h : 0);
+  if (s.box) {
+    const pad = s.box.pad;
+    ctx.save();
+    roundRect(ctx, x0 - pad, y0 - pad, w + 2 * pad, h + 2 * pad, s.box.round ? pad : 0);
+    ctx.fillStyle = s.box.fc;
+    ctx.fill();
+    if (s.box.lw > 0) { ctx.strokeStyle = s.box.ec; ctx.lineWidth = s.box.lw; ctx.stroke(); }
+    ctx.restore();
+  }
+  ctx.fillStyle = s.color;
+  ctx.textBaseline = "middle";
+  lines.forEach((l, i) => {
+    const dx = s.ha === "center" ? (w - widths[i]) / 2 : s.ha === "right" ? w - widths[i] : 0;
+    ctx.fillText(l, x0 + dx, y0 + lh * (i + 0.5));
+  });
+}
+
+function draw(ctx, shapes, xy) {
+  for (const s of shapes) {
+    ctx.save();
+    if (s.clip) {
+      ctx.beginPath();
+      ctx.rect(s.clip[0], s.clip[1], s.clip[2] - s.clip[0], s.clip[3] - s.clip[1]);
+      ctx.clip();
+    }
+    ctx.globalAlpha = s.alpha === undefined ? 1 : s.alpha;
+    if (s.kind === "text") {
+      text(ctx, s);
+    } else {
+      const a = s.start, n = s.count;
+      if (s.lw > 0 && s.color) {
+        ctx.strokeStyle = s.color;
+        ctx.lineWidth = s.lw;
+        ctx.lineJoin = "round";
+        ctx.lineCap = s.cap || "butt";
+        dashes(ctx, s.dash);
+        ctx.beginPath();
+        let pen = false;
+        for (let i = a; i < a + n; i++) {
+          const x = xy[2 * i], y = xy[2 * i + 1];
+          if (!Number.isFinite(x) || !Number.isFinite(y)) { pen = false; continue; }
+          if (pen) ctx.lineTo(x, y); else { ctx.moveTo(x, y); pen = true; }
+        }
+        ctx.stroke();
+      }
+      if (s.marker) {
+        ctx.setLineDash([]);
+        ctx.fillStyle = s.mfc || "rgba(0,0,0,0)";
+        ctx.strokeStyle = s.mec || s.mfc || "#000";
+        ctx.lineWidth = s.mew;
+        for (let i = a; i < a + n; i++) {
+          const x = xy[2 * i], y = xy[2 * i + 1];
+          if (Number.isFinite(x) && Number.isFinite(y)) marker(ctx, s.marker, x, y, s.ms / 2);
+        }
+      }
+    }
+    ctx.restore();
+  }
+}
+
+function render({ model, el }) {
+  const box = document.createElement("div");
+  box.className = "suspension-figure";
+  box.style.position = "relative";
+  const img = document.createElement("img");
+  img.className = "suspension-background";
+  img.alt = "plot";
+  const canvas = document.createElement("canvas");
+  canvas.className = "suspension-overlay";
+  for (const e of [img, canvas]) {
+    e.style.position = "absolute";
+    e.style.left = "0";
+    e.style.top = "0";
+  }
+  box.append(img, canvas);
+  el.append(box);
+  let url = null, pending = null;
+
+  function size() {
+    const w = model.get("width"), h = model.get("height");
+    const ratio = Math.max(1, window.devicePixelRatio || 1);
+    box.style.width = `${w}px`;
+    box.style.height = `${h}px`;
+    img.style.width = canvas.style.width = `${w}px`;
+    img.style.height = canvas.style.height = `${h}px`;
+    if (canvas.width !== Math.round(w * ratio)) canvas.width = Math.round(w * ratio);
+    if (canvas.height !== Math.round(h * ratio)) canvas.height = Math.round(h * ratio);
+  }
+
+  function paint() {
+    const t0 = performance.now();
+    size();
+    const ctx = canvas.getContext("2d");
+    ctx.setTransform(1, 0, 0, 1, 0, 0);
+    ctx.clearRect(0, 0, canvas.width, canvas.height);
+    const k = canvas.width / model.get("figure_width");
+    ctx.setTransform(k, 0, 0, k, 0, 0);
+    draw(ctx, model.get("shapes"), floats(model.get("points")));
+    const frame = model.get("frame");
+    box.dataset.frame = String(frame);
+    box.dataset.drawMs = (performance.now() - t0).toFixed(2);
+    el.dispatchEvent(new CustomEvent("suspension-frame", { bubbles: true, detail: { frame } }));
+  }
+
+  function background() {
+    const png = model.get("background");
+    if (!png || png.byteLength === 0) return;
+    const blob = new Blob([new Uint8Array(png.buffer, png.byteOffset, png.byteLength)], { type: "image/png" });
+    const next = URL.createObjectURL(blob);
+    const t0 = performance.now();
+    pending = next;
+    const loader = new Image();
+    loader.onload = () => {
+      if (pending !== next) { URL.revokeObjectURL(next); return; }
+      img.src = next;
+      if (url) URL.revokeObjectURL(url);
+      url = next;
+      box.dataset.decodeMs = (performance.now() - t0).toFixed(2);
+      box.dataset.background = String(model.get("background_id"));
+      paint();
+    };
+    loader.src = next;
+  }
+
+  // One message carries a frame (shapes, points, frame number and, when the
+  // axes changed, the background): paint once per frame, after the background
+  // has decoded if a new one came with it.
+  model.on("change:frame", () => {
+    // A frame that needs a background still decoding is painted when it has loaded.
+    if (String(model.get("background_id")) !== box.dataset.background) return;
+    paint();
+  });
+  model.on("change:background", background);
+  model.on("change:width change:height", paint);
+  background();
+  paint();
+  return () => { if (url) URL.revokeObjectURL(url); };
+}
+
+export default { render };
