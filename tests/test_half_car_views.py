@@ -36,7 +36,10 @@ def bump_run(car):
 
 # --- explorer -----------------------------------------------------------------
 def _lines_finite(explorer):
+    from matplotlib.lines import Line2D
     for line in explorer._dynamic:
+        if not isinstance(line, Line2D) or line is explorer.l_lift:
+            continue  # the notes and the fixed lift-off line
         x, y = line.get_data()
         assert len(x) == len(y) > 100
         assert np.all(np.isfinite(y))
@@ -100,9 +103,15 @@ def test_redrawing_only_the_rescaled_axes_matches_a_full_redraw(explorer):
     assert explorer.rescaled_axes > before  # the moves did change axis limits
     assert explorer.partial_redraws > partial  # and took the single-axes path
     partial = np.asarray(Image.open(io.BytesIO(bytes(explorer.png()))))
-    explorer.redraw_all()
-    explorer.update(**(base | change))
-    full = np.asarray(Image.open(io.BytesIO(bytes(explorer.png()))))
+    # A full redraw runs the layout again; compare at the same layout.
+    engine = explorer.fig.get_layout_engine()
+    explorer.fig.set_layout_engine("none")
+    try:
+        explorer.redraw_all()
+        explorer.update(**(base | change))
+        full = np.asarray(Image.open(io.BytesIO(bytes(explorer.png()))))
+    finally:
+        explorer.fig.set_layout_engine(engine)
     np.testing.assert_array_equal(partial, full)
     explorer.update(**base)
 

@@ -1,0 +1,112 @@
+"""The explorers' browser side, tested in the kernel: typed values, serialized moving
+artists, the static picture for renderers without a kernel, labels and disabling."""
+
+import base64
+
+import numpy as np
+import pytest
+from matplotlib.figure import Figure
+
+from suspension.explorers._base import STATIC_CAPTION
+from suspension.explorers._controls import parse_number, unit_html
+from suspension.explorers._view import serialize
+from suspension.explorers.half_car import HalfCarExplorer
+from suspension.explorers.oscillator import OscillatorExplorer
+from suspension.explorers.rough_road import RoughRoadExplorer
+
+
+@pytest.mark.parametrize("text, value", [("0.5", 0.5), ("0,5", 0.5), (" -1.25 ", -1.25),
+                                         ("\u22122", -2.0), ("1e3", 1000.0), ("1 200", 1200.0)])
+def test_parse_number_reads_numbers_and_a_decimal_comma(text, value):
+    assert parse_number(text)[0] == value
+    assert ("comma" in parse_number(text)[1]) == ("," in text)
+
+
+@pytest.mark.parametrize("text", ["abc", "1,200.5", "1.2.3", "nan", "inf", ""])
+def test_parse_number_refuses_what_is_not_a_number(text):
+    value, note = parse_number(text)
+    assert value is None and note
+
+
+def test_typed_values_are_applied_or_visibly_refused():
+    e = OscillatorExplorer()
+    row = e.rows["x0"]
+    row.text.value = "0,02"
+    assert e.controls["x0"].value == pytest.approx(0.02)
+    assert "comma" in e.notice.value
+    row.text.value = "abc"
+    assert e.controls["x0"].value == pytest.approx(0.02)  # kept
+    assert "cannot read" in e.notice.value and row.text.value == "0.020"
+    row.text.value = "5"
+    assert e.controls["x0"].value == e.controls["x0"].max
+    assert "outside" in e.notice.value
+
+
+def test_road_class_accepts_a_typed_letter():
+    e = RoughRoadExplorer()
+    e.rows["road_class"].text.value = "e"
+    assert e.controls["road_class"].value == "E"
+    e.rows["road_class"].text.value = "Q"
+    assert e.controls["road_class"].value == "E" and "refused" in e.notice.value
+
+
+def test_labels_carry_full_words_and_typeset_units():
+    e = HalfCarExplorer()
+    assert e.rows["Iyy"].label.value == "pitch inertia Iyy [kg m²]"
+    assert "^" not in "".join(r.label.value for r in e.rows.values())
+    assert unit_html("m/s^2") == "m/s²"
+    assert OscillatorExplorer().rows["m"].text.value == "260"  # no e-notation
+
+
+def test_unused_controls_are_disabled_with_a_word_why():
+    e = HalfCarExplorer(road="front step")
+    assert e.controls["speed"].disabled and e.controls["length"].disabled
+    assert "nothing for the road" in e.notice.value
+    e.controls["road"].value = "bump at speed"
+    assert not e.controls["speed"].disabled and not e.controls["length"].disabled
+    e.controls["road"].value = "step at speed"
+    assert e.controls["length"].disabled and not e.controls["speed"].disabled
+
+
+def test_half_car_warns_on_the_plot_and_in_the_status():
+    e = HalfCarExplorer()
+    e.update(**(e.values() | {"Cdf": 0.0, "Cdr": 0.0}))
+    assert "tire leaves the road" in e.lift_note.get_text()
+    for words in ("leaves the road", "suspension travel", "undamped modes"):
+        assert words in e.message.value
+
+
+def test_serialize_gives_figure_pixels_from_the_top_left():
+    fig = Figure(figsize=(4, 2), dpi=100)
+    ax = fig.add_axes((0, 0, 1, 1))
+    ax.set_xlim(0, 1)
+    ax.set_ylim(0, 1)
+    (line,) = ax.plot([0, 1], [0, 1], "--o", lw=2)
+    text = ax.text(0.5, 0.5, "note", bbox={"boxstyle": "round", "fc": "white"})
+    shapes, points = serialize([line, text], fig)
+    xy = np.frombuffer(points, "<f4").reshape(-1, 2)
+    np.testing.assert_allclose(xy, [[0, 200], [400, 0]], atol=1e-3)
+    assert shapes[0]["marker"] == "o" and shapes[0]["dash"]
+    assert shapes[0]["lw"] == pytest.approx(2 * 100 / 72)
+    assert shapes[1]["text"] == "note" and shapes[1]["box"]["round"]
+    assert (shapes[1]["x"], shapes[1]["y"]) == pytest.approx((200, 100))
+
+
+def test_static_renderers_get_a_captioned_start_picture():
+    e = OscillatorExplorer()
+    data, metadata = e._repr_mimebundle_()
+    assert "application/vnd.jupyter.widget-view+json" in data
+    png = base64.b64decode(data["image/png"])
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    assert metadata["image/png"]["width"] == e.view.width
+    assert "running kernel" in data["text/plain"] and "running kernel" in STATIC_CAPTION
+
+
+def test_background_is_twice_the_displayed_size_and_sent_only_when_it_changes():
+    e = OscillatorExplorer()
+    assert e.view.figure_width == 2 * e.view.width
+    first = e.view.background_id
+    e.controls["x0"].value = 0.045  # same axes: only the moving artists are sent
+    assert e.view.background_id == first
+    e.controls["x0"].value = -0.1   # larger response: new limits, new background
+    assert e.view.background_id == first + 1
