@@ -85,14 +85,18 @@ def is_dropdown(control) -> bool:
 
 
 def control_value(control) -> str:
-    """What the control shows: a slider's readout, a dropdown's selection."""
+    """What the control shows: a slider's value box, a dropdown's selection."""
     if is_dropdown(control):
         return control.locator("select").input_value()
-    return control.locator(".widget-readout").inner_text().strip()
+    return control.locator(".suspension-readout input").input_value().strip()
 
 
 def control_name(control) -> str:
-    return control.locator(".widget-label").inner_text().strip()
+    return control.locator(".suspension-label").inner_text().strip()
+
+
+def is_disabled(control) -> bool:
+    return "suspension-disabled" in (control.get_attribute("class") or "")
 
 
 def slider_position(slider) -> str:
@@ -120,13 +124,15 @@ class ExplorerDriver:
     notes: list = field(default_factory=list)  # controls visible only in another state
 
     def __post_init__(self):
-        self.image = self.explorer.locator(":scope > .widget-image")
+        self.image = self.explorer.locator(".suspension-figure")
         self.read = self.stable_image()
 
     # -- observing ----------------------------------------------------------------
     def loaded_src(self):
-        """The image's ``src`` once the picture behind it is decoded, else None."""
-        return self.image.evaluate("i => i.complete && i.naturalWidth > 0 ? i.src : null")
+        """The figure's frame and background numbers once both are drawn, else None."""
+        return self.image.evaluate(
+            "f => f.dataset.frame && f.dataset.background ? "
+            "f.dataset.frame + ':' + f.dataset.background : null")
 
     def stable_image(self):
         """``(src, screenshot)`` once two consecutive reads of ``src`` agree (an
@@ -165,7 +171,7 @@ class ExplorerDriver:
         """Do ``action()``; return the fraction of pixels that changed, None if the
         value did not change (PageUp at the top). With ``check``, a new image
         must not be blank."""
-        if self.image.get_attribute("src") != self.read[0]:  # a late PNG from before
+        if self.loaded_src() != self.read[0]:  # a late frame from before
             self.read = self.stable_image()
         old, mark = state(control), self.kernel()["last_activity"]
         action()
@@ -179,7 +185,7 @@ class ExplorerDriver:
             return kernel["last_activity"] != mark and kernel["execution_state"] == "idle"
 
         wait_for(processed, IMAGE_TIMEOUT, f"the kernel to process {what}")
-        arrived = poll(lambda: self.image.get_attribute("src") != self.read[0], IMAGE_GRACE)
+        arrived = poll(lambda: self.loaded_src() != self.read[0], IMAGE_GRACE)
         self.check_log(what)
         if not arrived:
             return 0.0  # a byte-identical PNG is not resent
@@ -190,23 +196,21 @@ class ExplorerDriver:
 
     def set_to(self, control, value: str, position: str | None) -> None:
         """Back to ``value`` (a slider also to handle ``position``)."""
-        if state(control) == (value, position):
+        if state(control) == (value, position) or is_disabled(control):
             return
         if is_dropdown(control):
             select = control.locator("select")
             self.change(control, lambda: select.select_option(value), "restore", check=False)
             return
         handle = control.locator(".noUi-handle")
-        readout = control.locator(".widget-readout")
+        readout = control.locator(".suspension-readout input")
 
         def type_value():
-            # Typing into the readout is how a student enters an exact number.
-            readout.click()
-            readout.press("Control+a")
-            readout.type(value)
+            # Typing into the value box is how a student enters an exact number.
+            readout.fill(value)
             readout.press("Enter")
 
-        if re.fullmatch(r"[-+0-9.eE]+", value):
+        if re.fullmatch(r"[-+0-9.eE\u2212]+|[A-Z]", value):
             self.change(control, type_value, "restore", check=False)
         # A SelectionSlider ignores typed text: step it back with the arrow keys
         # (and any slider whose rounded readout did not hit the start exactly).
@@ -228,6 +232,8 @@ class ExplorerDriver:
                        for o in options(control) if o != start]
             assert None not in changes, f"dropdown {control_name(control)} ignores a choice"
             return changes
+        if is_disabled(control):
+            return []  # does nothing in this state (the explorer says why)
         handle = control.locator(".noUi-handle")
         step = (self.change(control, lambda: handle.press("PageUp"), "PageUp")
                 or self.change(control, lambda: handle.press("PageDown"), "PageDown"))
@@ -276,13 +282,35 @@ class ExplorerDriver:
             select = control.locator("select")
             self.change(control, lambda: select.select_option(option), "nudge", check=False)
             return
+        if is_disabled(control):
+            return
         handle = control.locator(".noUi-handle")
         if self.change(control, lambda: handle.press("End"), "nudge", check=False) is None:
             self.change(control, lambda: handle.press("Home"), "nudge", check=False)
 
     def exercise_all(self) -> int:
         """Exercise every slider and dropdown; return how many there are."""
-        controls = self.explorer.locator(".widget-slider, .widget-dropdown").all()
+        controls = self.explorer.locator(".suspension-control").all()
         for control in controls:
             self.exercise(control, [c for c in controls if c is not control])
         return len(controls)
+
+
+# --- what the student sees -------------------------------------------------------
+SHARPNESS = 1.8  # backing pixels per displayed pixel, at least (device pixel ratio 2)
+
+
+def sharpness(explorer) -> dict:
+    """Pixels per displayed pixel of the background image and the moving-parts canvas."""
+    return explorer.locator(".suspension-figure").evaluate(
+        "f => ({image: f.querySelector('img').naturalWidth / f.querySelector('img').clientWidth,"
+        " canvas: f.querySelector('canvas').width / f.querySelector('canvas').clientWidth})")
+
+
+def truncated_labels(explorer) -> list[str]:
+    """Texts of labels, value boxes and dropdowns cut short (scrollWidth > clientWidth)."""
+    return explorer.evaluate(
+        "e => [...e.querySelectorAll('.suspension-label .widget-html-content, "
+        ".suspension-readout input, .suspension-control select')]"
+        ".filter(x => x.scrollWidth > x.clientWidth + 1)"
+        ".map(x => x.value || x.innerText)")

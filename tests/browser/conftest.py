@@ -219,7 +219,9 @@ def pytest_runtest_makereport(item, call):
 @pytest.fixture
 def lab_page(chromium, lab_server):
     """A fresh browser page; afterwards its kernels are shut down."""
-    context = chromium.new_context(viewport={"width": 1400, "height": 1000})
+    # Device pixel ratio 2: a high-DPI screen, where a blurry plot shows.
+    context = chromium.new_context(viewport={"width": 1400, "height": 1000},
+                                   device_scale_factor=2)
     page = context.new_page()
     try:
         yield page

@@ -35,7 +35,8 @@ import time
 
 import pytest
 
-from ._driver import IMAGE_TIMEOUT, ExplorerDriver, wait_for
+from ._driver import (IMAGE_TIMEOUT, SHARPNESS, ExplorerDriver, sharpness, truncated_labels,
+                      wait_for)
 from .conftest import NOTEBOOK_DIR, lesson_notebooks
 
 pytestmark = pytest.mark.browser
@@ -139,6 +140,11 @@ def test_lesson_in_browser(notebook, lab_page, lab_server, record_timing):
     controls, notes = 0, []
     for explorer in explorers:
         driver = ExplorerDriver(page, lab_server, notebook.name, explorer)
+        sharp = sharpness(explorer)
+        assert min(sharp.values()) >= SHARPNESS, (
+            f"{notebook.name}: plot not sharp at device pixel ratio 2: {sharp}")
+        assert not truncated_labels(explorer), (
+            f"{notebook.name}: truncated control labels: {truncated_labels(explorer)}")
         moved = driver.exercise_all()
         assert moved, f"{notebook.name}: an explorer without sliders or dropdowns"
         controls, notes = controls + moved, notes + driver.notes

@@ -204,6 +204,7 @@ class Explorer:
         status = self._draw(**values)
         self.message.value = status or ""
         computed = time.perf_counter()
+        self._compute_ms = 1e3 * (computed - start)
         self._render()
         self.timing = {"compute_ms": 1e3 * (computed - start),
                        "render_ms": 1e3 * (time.perf_counter() - computed),
@@ -233,7 +234,8 @@ class Explorer:
             view.shapes = shapes
             view.points = points
             view.frame += 1
-            view.timing = {"draw_ms": 1e3 * (drawn - start),
+            view.timing = {"compute_ms": getattr(self, "_compute_ms", 0.0),
+                           "draw_ms": 1e3 * (drawn - start),
                            "encode_ms": 1e3 * (encoded - drawn),
                            "serialize_ms": 1e3 * (time.perf_counter() - encoded),
                            "bytes": len(points) + (len(background) if background else 0),

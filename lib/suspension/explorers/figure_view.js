@@ -156,6 +156,7 @@ function render({ model, el }) {
     const frame = model.get("frame");
     box.dataset.frame = String(frame);
     box.dataset.drawMs = (performance.now() - t0).toFixed(2);
+    box.dataset.timing = JSON.stringify(model.get("timing"));
     el.dispatchEvent(new CustomEvent("suspension-frame", { bubbles: true, detail: { frame } }));
   }
 

@@ -1,0 +1,126 @@
+"""End-to-end latency of the explorers in JupyterLab + headless Chromium.
+
+    python benchmarks/browser_latency.py [MOVES] [LESSON-GLOB]
+
+For each lesson: open it in a private JupyterLab (device pixel ratio 2,
+1400x1000), Run All, then on each explorer's sliders in turn press ArrowRight
+(one step: a new state every time, never back and forth between two values)
+MOVES times in all, and time from the key event to the new frame painted
+(``requestAnimationFrame`` after the canvas was drawn). Reports per lesson the
+median and 90th percentile, and where the time goes:
+
+  compute   the kernel's update: simulation and moving the artists' data
+  render    kernel: static layer redrawn (only on new axis limits) + PNG encode
+            + packing the moving artists' data
+  draw      browser: drawing the moving parts on the canvas (+ decoding a new
+            background PNG when one came: "decode")
+  comm      the rest: key event -> widget message -> server -> kernel and the
+            reply back (websocket, JSON, binary buffer transfer)
+
+Targets (issue 9): median < 50 ms, p90 < 120 ms.
+"""
+
+from __future__ import annotations
+
+import json
+import statistics
+import sys
+import time
+
+from browser_session import EXPLORER, lab_and_browser, lessons, run_lesson
+
+MEASURE = """([index, key]) => new Promise((resolve) => {
+  const figure = document.querySelectorAll('.suspension-explorer .suspension-figure')[index];
+  const explorer = figure.closest('.suspension-explorer');
+  const handle = document.activeElement;
+  const old = figure.dataset.frame, oldBackground = figure.dataset.background;
+  const start = performance.now();
+  const timer = setTimeout(() => { observer.disconnect(); resolve(null); }, 5000);
+  const observer = new MutationObserver(() => {
+    if (figure.dataset.frame === old) return;
+    observer.disconnect();
+    clearTimeout(timer);
+    requestAnimationFrame(() => resolve({
+      total: performance.now() - start, draw: +figure.dataset.drawMs,
+      decode: figure.dataset.background !== oldBackground ? +figure.dataset.decodeMs : 0,
+      kernel: JSON.parse(figure.dataset.timing || '{}')}));
+  });
+  observer.observe(figure, {attributes: true, attributeFilter: ['data-frame']});
+  handle.dispatchEvent(new KeyboardEvent('keydown', {key, bubbles: true, cancelable: true}));
+})"""
+
+
+def pct(values, q):
+    values = sorted(values)
+    return values[min(len(values) - 1, int(q * (len(values) - 1) + 0.5))]
+
+
+def measure_lesson(server, browser, notebook, moves: int) -> dict:
+    context, page = run_lesson(server, browser, notebook)
+    results = []
+    explorers = page.locator(EXPLORER).all()
+    sliders = [(i, h) for i, e in enumerate(explorers) for h in e.locator(".noUi-handle").all()]
+    per_slider = max(3, moves // max(1, len(sliders)))
+    for index, handle in sliders:
+        if handle.evaluate("h => !!h.closest('.suspension-disabled')"):
+            continue
+        handle.focus()
+        page.wait_for_timeout(300)
+        key = "ArrowRight"
+        for _ in range(per_slider):
+            if handle.get_attribute("aria-valuenow") == handle.get_attribute("aria-valuemax"):
+                key = "ArrowLeft"  # from the top end, step down: still new states
+            r = page.evaluate(MEASURE, [index, key])
+            if r is not None:
+                results.append(r)
+            page.wait_for_timeout(60)  # a student's pace: no queueing
+        if len(results) >= moves:
+            break
+    context.close()
+    server.delete_sessions()
+    return summarize(results)
+
+
+def summarize(results) -> dict:
+    total = [r["total"] for r in results]
+    k = [r["kernel"] for r in results]
+    compute = [x.get("compute_ms", 0) for x in k]
+    render = [x.get("draw_ms", 0) + x.get("encode_ms", 0) + x.get("serialize_ms", 0) for x in k]
+    draw = [r["draw"] for r in results]
+    decode = [r["decode"] for r in results]
+    comm = [t - c - rr - d - dd for t, c, rr, d, dd in zip(total, compute, render, draw, decode)]
+    kb = [x.get("bytes", 0) / 1024 for x in k]
+    med = statistics.median
+    return {"n": len(total), "median": med(total), "p90": pct(total, 0.9),
+            "max": max(total), "compute": med(compute), "render": med(render),
+            "render_p90": pct(render, 0.9), "draw": med(draw), "decode_p90": pct(decode, 0.9),
+            "comm": med(comm), "kB": med(kb),
+            "new_background": sum(1 for x in k if x.get("encode_ms", 0) > 0.5) / len(k)}
+
+
+def main(moves="40", pattern="[0-9][0-9]-*"):
+    rows = {}
+    with lab_and_browser() as (server, browser):
+        for notebook in lessons(pattern):
+            start = time.monotonic()
+            rows[notebook.stem] = measure_lesson(server, browser, notebook, int(moves))
+            print(f"  {notebook.stem}: {time.monotonic() - start:.0f} s", file=sys.stderr)
+    head = (f"{'lesson':<42}{'n':>4}{'median':>8}{'p90':>7}{'max':>7} | {'compute':>7}"
+            f"{'render':>7}{'(p90)':>6}{'draw':>6}{'decode p90':>11}{'comm':>6}{'kB':>6}"
+            f"{'new bg':>7}")
+    print("end-to-end latency [ms], key press to new frame painted (JupyterLab + Chromium, "
+          "device pixel ratio 2); split: medians")
+    print(head)
+    for name, r in rows.items():
+        print(f"{name:<42}{r['n']:>4}{r['median']:>8.1f}{r['p90']:>7.1f}{r['max']:>7.0f} | "
+              f"{r['compute']:>7.1f}{r['render']:>7.1f}{r['render_p90']:>6.0f}{r['draw']:>6.1f}"
+              f"{r['decode_p90']:>11.1f}{r['comm']:>6.1f}{r['kB']:>6.0f}"
+              f"{100 * r['new_background']:>6.0f}%")
+    ok = all(r["median"] < 50 and r["p90"] < 120 for r in rows.values())
+    print("targets (median < 50 ms, p90 < 120 ms):", "met" if ok else "NOT met")
+    print(json.dumps(rows), file=sys.stderr)
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main(*sys.argv[1:]))
