@@ -122,3 +122,16 @@ def test_notation_page_exists_and_defines_distinct_symbols():
     page = (ROOT / "notebooks" / "notation.md").read_text(encoding="utf-8")
     for symbol in ("$r_g$", "$l_f$", "$l_r$", "$b_s$", "$K_s$", "$f_p$", "$f_d$", "$f_n$"):
         assert symbol in page, f"notation page does not define {symbol}"
+
+
+def test_american_spelling_in_library_tests_and_pages():
+    files = [*ROOT.glob("lib/**/*.py"), *ROOT.glob("lib/**/*.js"), *ROOT.glob("tests/**/*.py"),
+             *ROOT.glob("benchmarks/*.py"), *ROOT.glob("data/*.json"), ROOT / "README.md",
+             ROOT / "notebooks" / "notation.md"]
+    bad = []
+    for path in files:
+        for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+            if path.name == "test_lesson_template.py" and line.lstrip().startswith('r"'):
+                continue  # the list of British spellings itself
+            bad += [f"{path.relative_to(ROOT)}:{number}: {m.group(0)}" for m in BRITISH.finditer(line)]
+    assert not bad, "British spelling:\n" + "\n".join(bad)

@@ -150,7 +150,7 @@ def test_welch_psd_matches_the_class_formula(road_class, seed):
     ratio = G / roads.iso8608_psd(np.where(n > 0, n, 1.0), road_class)
     # Relative standard error of a band average: count only the non-overlapping segments
     # (Welch uses 50 % overlap) and every second bin (the Hann window correlates
-    # neighbours), i.e. fewer independent averages than there are: a conservative sigma.
+    # neighbors), i.e. fewer independent averages than there are: a conservative sigma.
     segments = road.z.size // nperseg
     edges = 0.05 * 2.0 ** np.arange(0, 8)  # octaves from 0.05 to 6.4 cycles/m
     for lo, hi in zip(edges[:-1], edges[1:]):

@@ -118,7 +118,7 @@ def _zpk(key: str):
 def iso2631_weighting(f, weighting: str = "k") -> np.ndarray:
     """Gain |W(f)| [-] of ISO 2631-1 weighting ``"k"`` (Wk) or ``"d"`` (Wd) at ``f`` [Hz].
 
-    Vectorised over ``f`` (>= 0). Wk is about 0.48 at 1 Hz, about 1 from 4
+    Vectorized over ``f`` (>= 0). Wk is about 0.48 at 1 Hz, about 1 from 4
     to 8 Hz and falls off above (ISO 2631-1:1997 Table 3).
     """
     z, p, k = _zpk(_weighting_key(weighting))

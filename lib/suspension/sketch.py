@@ -93,7 +93,7 @@ def damper(ax, x: float, y0: float, y1: float, *, width: float = 0.1,
 
 def mass(ax, x: float, y: float, width: float, height: float, label: str = "",
          color: str = "#cfe3f5", fontsize: float = 12):
-    """A rounded block centred at (x, y) with ``label`` inside; returns the patch."""
+    """A rounded block centered at (x, y) with ``label`` inside; returns the patch."""
     patch = ax.add_patch(FancyBboxPatch((x - width / 2, y - height / 2), width, height,
                                         boxstyle="round,pad=0.02", fc=color, ec="k", lw=1.2))
     if label:
