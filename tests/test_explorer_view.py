@@ -52,7 +52,8 @@ def test_road_class_accepts_a_typed_letter():
 
 def test_labels_carry_full_words_and_typeset_units():
     e = HalfCarExplorer()
-    assert e.rows["Iyy"].label.value == "pitch inertia Iyy [kg m²]"
+    assert e.rows["Iyy"].label.value == "pitch inertia I<sub>yy</sub> [kg m²]"
+    assert e.rows["a"].label.value == "front lever arm l<sub>f</sub> [m]"
     assert "^" not in "".join(r.label.value for r in e.rows.values())
     assert unit_html("m/s^2") == "m/s²"
     assert OscillatorExplorer().rows["m"].text.value == "260"  # no e-notation

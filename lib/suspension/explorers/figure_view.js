@@ -47,11 +47,57 @@ function roundRect(ctx, x, y, w, h, r) {
   ctx.closePath();
 }
 
+// A small subset of matplotlib's mathtext for moving texts ("$I_{yy}$ = 12 kg m²"):
+// inside $...$ letters are italic, _x / _{xy} subscripts, ^x / ^{xy} superscripts,
+// \name a Greek letter or sign, \, a thin space. Returns runs {t, italic, shift}.
+const SYMBOLS = { theta: "θ", zeta: "ζ", lambda: "λ", omega: "ω", delta: "δ", sigma: "σ",
+  tau: "τ", pm: "±", times: "×", cdot: "·", Delta: "Δ", ",": "\u2009" };
+
+function runs(str) {
+  const out = [];
+  const push = (t, italic, shift) => {
+    const last = out[out.length - 1];
+    if (last && last.italic === italic && last.shift === shift) last.t += t;
+    else out.push({ t, italic, shift });
+  };
+  str.split("$").forEach((part, i) => {
+    if (i % 2 === 0) { if (part) push(part, false, 0); return; }
+    let k = 0;
+    const group = () => {  // one character, a \name or a {...} group
+      if (part[k] === "{") { const end = part.indexOf("}", k); const g = part.slice(k + 1, end); k = end + 1; return g; }
+      if (part[k] === "\\") { const m = /^\\([A-Za-z]+|.)/.exec(part.slice(k)); k += m[0].length; return m[0]; }
+      return part[k++];
+    };
+    const emit = (g, shift) => {
+      for (let j = 0; j < g.length;) {
+        if (g[j] === "\\") {
+          const m = /^\\([A-Za-z]+|.)/.exec(g.slice(j)); j += m[0].length;
+          push(SYMBOLS[m[1]] || m[1], false, shift);
+        } else { const c = g[j++]; push(c, /[A-Za-z]/.test(c), shift); }
+      }
+    };
+    while (k < part.length) {
+      const c = part[k];
+      if (c === "_" || c === "^") { k++; emit(group(), c === "_" ? -1 : 1); }
+      else emit(group(), 0);
+    }
+  });
+  return out;
+}
+
+function font(s, run) {
+  const size = run.shift ? 0.7 * s.size : s.size;
+  return `${run.italic ? "italic " : ""}${s.weight || "normal"} ${size}px ${s.family}`;
+}
+
+function lineWidth(ctx, s, line) {
+  return line.reduce((w, run) => { ctx.font = font(s, run); return w + ctx.measureText(run.t).width; }, 0);
+}
+
 function text(ctx, s) {
-  const lines = s.text.split("\n");
-  ctx.font = `${s.weight || "normal"} ${s.size}px ${s.family}`;
+  const lines = s.text.split("\n").map(runs);
   const lh = 1.2 * s.size;
-  const widths = lines.map((l) => ctx.measureText(l).width);
+  const widths = lines.map((l) => lineWidth(ctx, s, l));
   const w = Math.max(...widths), h = lh * lines.length;
   let x0 = s.x - (s.ha === "center" ? w / 2 : s.ha === "right" ? w : 0);
   let y0 = s.y - (s.va === "center" || s.va === "center_baseline" ? h / 2 : s.va === "bottom" || s.va === "baseline" ? h : 0);
@@ -66,9 +112,14 @@ function text(ctx, s) {
   }
   ctx.fillStyle = s.color;
   ctx.textBaseline = "middle";
-  lines.forEach((l, i) => {
-    const dx = s.ha === "center" ? (w - widths[i]) / 2 : s.ha === "right" ? w - widths[i] : 0;
-    ctx.fillText(l, x0 + dx, y0 + lh * (i + 0.5));
+  lines.forEach((line, i) => {
+    let x = x0 + (s.ha === "center" ? (w - widths[i]) / 2 : s.ha === "right" ? w - widths[i] : 0);
+    const y = y0 + lh * (i + 0.5);
+    for (const run of line) {
+      ctx.font = font(s, run);
+      ctx.fillText(run.t, x, y - run.shift * 0.3 * s.size);
+      x += ctx.measureText(run.t).width;
+    }
   });
 }
 

@@ -49,10 +49,14 @@ _ABOVE = {"loc": "lower left", "bbox_to_anchor": (0.0, 1.0), "frameon": False,
           "borderaxespad": 0.1, "handlelength": 1.2, "columnspacing": 0.8,
           "handletextpad": 0.4, "fontsize": 7.5}
 #: full labels of the sliders (the unit is added from the ranges)
-LABELS = {"Mb": "body mass Mb", "Iyy": "pitch inertia Iyy", "a": "CG to front a",
-          "b": "CG to rear b", "Muf": "front wheel Muf", "Mur": "rear wheel Mur",
-          "Ksf": "front spring Ksf", "Ksr": "rear spring Ksr", "Cdf": "front damper Cdf",
-          "Cdr": "rear damper Cdr", "Ktf": "front tire Ktf", "Ktr": "rear tire Ktr"}
+#: (course notation, notebooks/notation.md; the keywords keep the report's names:
+#: a, b are l_f, l_r, Cdf, Cdr are b_sf, b_sr)
+LABELS = {"Mb": "body mass M<sub>b</sub>", "Iyy": "pitch inertia I<sub>yy</sub>",
+          "a": "front lever arm l<sub>f</sub>", "b": "rear lever arm l<sub>r</sub>",
+          "Muf": "front wheel M<sub>uf</sub>", "Mur": "rear wheel M<sub>ur</sub>",
+          "Ksf": "front spring K<sub>sf</sub>", "Ksr": "rear spring K<sub>sr</sub>",
+          "Cdf": "front damper b<sub>sf</sub>", "Cdr": "rear damper b<sub>sr</sub>",
+          "Ktf": "front tire K<sub>tf</sub>", "Ktr": "rear tire K<sub>tr</sub>"}
 
 
 def make_road(kind: str, height: float, length: float, speed: float) -> dict:
@@ -106,9 +110,11 @@ class HalfCarExplorer(Explorer):
                     for name, (unit, lo, hi, step, fmt) in _ranges().items()}
         controls["road"] = widgets.Dropdown(options=ROADS, value=road, description="road")
         controls["height"] = slider("height", "m", 0.01, 0.20, 0.005, height, fmt=".3f",
-                                    label="step or bump height")
-        controls["length"] = slider("bump length", "m", 0.2, 5.0, 0.05, length, fmt=".2f")
-        controls["speed"] = slider("speed", "m/s", 2.0, 40.0, 0.5, speed, fmt=".1f")
+                                    label="step or bump height h")
+        controls["length"] = slider("length", "m", 0.2, 5.0, 0.05, length, fmt=".2f",
+                                    label="bump length")
+        controls["speed"] = slider("speed", "m/s", 2.0, 40.0, 0.5, speed, fmt=".1f",
+                                   label="speed v")
         self.t = np.arange(0, round(T_END / DT) + 1) * DT
         self._stale = []      # axes whose limits changed since the last render
         self._extents = {}    # axes -> pixel box of its decorations when last drawn
@@ -127,23 +133,23 @@ class HalfCarExplorer(Explorer):
         keep = self.dynamic
         ax = self.ax_body
         ax.set_ylabel("body [mm]")
-        self.l_zb = keep(ax.plot([], [], color="C0", lw=2.0, label="Zb (CG)")[0])
-        self.l_zsf = keep(ax.plot([], [], color="C1", lw=1.2, label="Zsf (front)")[0])
-        self.l_zsr = keep(ax.plot([], [], color="C2", lw=1.2, label="Zsr (rear)")[0])
+        self.l_zb = keep(ax.plot([], [], color="C0", lw=2.0, label="$Z_b$ (CG)")[0])
+        self.l_zsf = keep(ax.plot([], [], color="C1", lw=1.2, label="$Z_{sf}$ (front)")[0])
+        self.l_zsr = keep(ax.plot([], [], color="C2", lw=1.2, label="$Z_{sr}$ (rear)")[0])
         ax.legend(**_ABOVE, ncols=3)
         ax = self.ax_pitch
-        ax.set_ylabel("pitch θ [deg]")
+        ax.set_ylabel(r"pitch $\theta$ [deg]")
         self.l_theta = keep(ax.plot([], [], color="C3", lw=2.0,
-                                    label="pitch angle θ (nose up positive)")[0])
+                                    label=r"pitch angle $\theta$ (nose up positive)")[0])
         ax.legend(**_ABOVE)
         ax = self.ax_wheel
         ax.set_ylabel("wheels, road [mm]")
-        self.l_zuf = keep(ax.plot([], [], color="C1", lw=1.4, label="Zuf front")[0])
-        self.l_zur = keep(ax.plot([], [], color="C2", lw=1.4, label="Zur rear")[0])
-        self.l_hf = keep(ax.plot([], [], "--", color="C1", lw=0.9, label="road Hf")[0])
-        self.l_hr = keep(ax.plot([], [], "--", color="C2", lw=0.9, label="road Hr")[0])
+        self.l_zuf = keep(ax.plot([], [], color="C1", lw=1.4, label="$Z_{uf}$ front")[0])
+        self.l_zur = keep(ax.plot([], [], color="C2", lw=1.4, label="$Z_{ur}$ rear")[0])
+        self.l_hf = keep(ax.plot([], [], "--", color="C1", lw=0.9, label="road $Z_{rf}$")[0])
+        self.l_hr = keep(ax.plot([], [], "--", color="C2", lw=0.9, label="road $Z_{rr}$")[0])
         ax.legend(**_ABOVE, ncols=4)
-        ax.set_xlabel("time t [s]")
+        ax.set_xlabel("time $t$ [s]")
         ax = self.ax_tire
         ax.set_ylabel("tire force ratio [–]")
         self.l_tf = keep(ax.plot([], [], color="C1", lw=1.4, label="front")[0])
@@ -156,7 +162,7 @@ class HalfCarExplorer(Explorer):
                                       bbox={"boxstyle": "round", "fc": "white",
                                             "ec": "#b00020", "alpha": 0.9}))
         ax.legend(**_ABOVE, ncols=3)
-        ax.set_xlabel("time t [s]")
+        ax.set_xlabel("time $t$ [s]")
         for ax in axes.ravel():
             ax.set_xlim(0.0, T_END)
             ax.grid(True, lw=0.4, alpha=0.5)
@@ -262,9 +268,10 @@ class HalfCarExplorer(Explorer):
     def _status(self, car: HalfCar, res, road: str, speed: float, lift: bool) -> str:
         modes = ", ".join(f"f<sub>p</sub> {m.pole_frequency:.2f} Hz (&zeta; {m.damping_ratio:.2f}, "
                           f"{car.mode_kind(m)})" for m in car.modes())
-        items = [f"dynamic index Iyy/(Mb a b) = {car.dynamic_index():.3f}",
-                 f"peak |Zb| = {1e3 * np.max(np.abs(res['Zb'])):.1f} mm",
-                 f"peak |theta| = {math.degrees(np.max(np.abs(res['theta']))):.2f} deg"]
+        items = [f"dynamic index DI = I<sub>yy</sub>/(M<sub>b</sub> l<sub>f</sub> l<sub>r</sub>) = "
+                 f"{car.dynamic_index():.3f}",
+                 f"peak |Z<sub>b</sub>| = {1e3 * np.max(np.abs(res['Zb'])):.1f} mm",
+                 f"peak |&theta;| = {math.degrees(np.max(np.abs(res['theta']))):.2f} deg"]
         if road != "front step":
             items.append(f"rear wheel {1e3 * car.wheelbase_delay(speed):.0f} ms after the front")
         warn = "<b style='color:#b00020'>&#9888; {}</b>".format

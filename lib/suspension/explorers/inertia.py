@@ -1,13 +1,14 @@
 """Explorer of lesson 02: pitch inertia, radius of gyration, dynamic index.
 
-Sliders: body mass M, the two lever arms l1 (CG to front axle) and l2 (CG to
-rear axle), and the dynamic index DI of the real body. The two-point-mass
-model always has DI = 1; a real body's inertia is DI times the two-mass
-value, Iyy = DI M l1 l2, so k = sqrt(DI l1 l2).
+Sliders: body mass M, the two lever arms l_f (CG to front axle; code name
+l1) and l_r (CG to rear axle; l2), and the dynamic index DI of the real body.
+The two-point-mass model always has DI = 1; a real body's inertia is DI times
+the two-mass value, I_yy = DI M l_f l_r, so the radius of gyration is
+r_g = sqrt(DI l_f l_r) (the report's k; labels follow notebooks/notation.md).
 
 Left: the body as two point masses over the axles (marker area proportional
 to the mass) and, below it, the dumbbell with the same mass and the same
-inertia (M/2 at +-k from the CG). Right: how the rear axle point of the body
+inertia (M/2 at +-r_g from the CG). Right: how the rear axle point of the body
 at rest starts to move when a vertical force pushes the front axle point, as
 a fraction of the center of gravity's acceleration F/M, against DI, with the
 current body marked.
@@ -52,8 +53,8 @@ class InertiaExplorer(Explorer):
             DI = dynamic_index(radius_of_gyration(seed["Iyy"], seed["Mb"]), seed["a"], seed["b"])
         controls = {
             "M": slider("M", "kg", 200.0, 2000.0, 5.0, M, fmt=".0f", label="body mass M"),
-            "l1": slider("l1", "m", 0.5, 2.5, 0.01, l1, fmt=".2f", label="CG to front l1"),
-            "l2": slider("l2", "m", 0.5, 2.5, 0.01, l2, fmt=".2f", label="CG to rear l2"),
+            "l1": slider("l1", "m", 0.5, 2.5, 0.01, l1, fmt=".2f", label="front lever arm l<sub>f</sub>"),
+            "l2": slider("l2", "m", 0.5, 2.5, 0.01, l2, fmt=".2f", label="rear lever arm l<sub>r</sub>"),
             "DI": slider("DI", "-", _DI_MIN, _DI_MAX, 0.01, DI, fmt=".2f",
                          label="dynamic index DI"),
         }
@@ -72,18 +73,18 @@ class InertiaExplorer(Explorer):
         ax.set_ylim(-1.45, 1.55)
         ax.axvline(0.0, color="0.75", lw=0.8, zorder=0)
         ax.text(-3.2, _Y_BODY + 0.3, "body model", fontsize=9, color="0.3")
-        ax.text(-3.2, _Y_DUMBBELL + 0.3, "same M and Iyy", fontsize=9, color="0.3")
+        ax.text(-3.2, _Y_DUMBBELL + 0.3, r"same $M$ and $I_{yy}$", fontsize=9, color="0.3")
         self._beam = keep(ax.plot([], [], color="0.35", lw=3, solid_capstyle="round")[0])
         # One artist per lump: each marker gets its own size.
         self._masses = [keep(ax.plot([], [], "o", color="tab:blue", alpha=0.85, ls="none",
                                      label=label)[0])
-                        for label in ("Mf, Mr over the axles", None)]
+                        for label in ("$M_f$, $M_r$ over the axles", None)]
         ax.plot([0.0], [_Y_BODY], marker="X", ms=10, color="k", ls="none", zorder=5,
                 label="center of gravity")
         self._dumbbell = keep(ax.plot([], [], "-o", color="tab:orange", lw=2, ms=13,
-                                      alpha=0.85, label="M/2 at \u00b1k")[0])
+                                      alpha=0.85, label=r"$M/2$ at $\pm r_g$")[0])
         self._k_two_mass = keep(ax.plot([], [], "|", color="tab:blue", ms=18, mew=2,
-                                        ls="none", label="\u00b1sqrt(l1 l2)")[0])
+                                        ls="none", label=r"$\pm\sqrt{l_f\, l_r}$ (two masses)")[0])
         # The push F: a shaft and its head (moving artists are lines and texts).
         self._force = keep(ax.plot([], [], color="tab:red", lw=2)[0])
         self._force_head = keep(ax.plot([], [], "^", color="tab:red", ms=9)[0])
@@ -102,13 +103,13 @@ class InertiaExplorer(Explorer):
         grid = np.linspace(_DI_MIN, _DI_MAX, 201)
         ratio = 1.0 - 1.0 / grid
         bx.set_title("Rear axle point under a push at the front axle")
-        bx.set_xlabel("dynamic index DI = k\u00b2/(l1 l2) [-]")
-        bx.set_ylabel("a_rear / (F/M) at the first instant [-]")
+        bx.set_xlabel(r"dynamic index $DI = r_g^2/(l_f\, l_r)$ [–]")
+        bx.set_ylabel(r"rear acceleration / $(F/M)$ at $t = 0$ [–]")
         bx.set_xlim(_DI_MIN - 0.04, _DI_MAX + 0.04)  # room for the marker at either end
         bx.set_ylim(-1.1, 0.6)
         bx.axhline(0.0, color="0.6", lw=0.8)
         bx.axvline(1.0, color="0.6", lw=0.8, ls=":")
-        bx.plot(grid, ratio, color="tab:green", label="rear point: 1 - 1/DI")
+        bx.plot(grid, ratio, color="tab:green", label=r"rear point: $1 - 1/DI$")
         bx.text(0.97, -0.72, "DI < 1: the rear\nstarts downwards", fontsize=9, ha="right",
                 va="top")
         bx.text(1.48, 0.56, "DI > 1: the rear\nstarts upwards", fontsize=9, ha="right",
@@ -146,21 +147,23 @@ class InertiaExplorer(Explorer):
         self._force.set_data([l1, l1], [_Y_BODY + 0.12, _Y_BODY + 0.74])
         self._force_head.set_data([l1], [_Y_BODY + 0.78])
         self._force_label.set_position((l1 + 0.06, _Y_BODY + 0.45))
-        for label, x, value, name in ((self._mass_labels[0], l1, Mf, "Mf"),
-                                      (self._mass_labels[1], -l2, Mr, "Mr")):
+        for label, x, value, name in ((self._mass_labels[0], l1, Mf, "$M_f$"),
+                                      (self._mass_labels[1], -l2, Mr, "$M_r$")):
             # Below the disc whatever its size: its radius in data units, plus a gap.
             radius = (_MASS_MARKER * np.sqrt(value / 1000.0) / 2 + 3) * self._y_per_pt
             label.set_position((x, _Y_BODY - radius))
             label.set_text(f"{name} = {value:.0f} kg")
-        self._summary.set_text(f"Iyy = {Iyy:.1f} kg m\u00b2,  k = {k:.3f} m,  DI = {di:.2f}")
+        self._summary.set_text(f"$I_{{yy}}$ = {Iyy:.1f} kg m\u00b2,  $r_g$ = {k:.3f} m,  "
+                               f"$DI$ = {di:.2f}")
         self._rear_now.set_data([di], [a_rear / bounce])
 
         rear = round(a_rear, 3) + 0.0  # no "-0.000" when the rear does not move
         sign = lambda v: f"{v:+.3f}".replace("-", "&minus;")  # noqa: E731
         return status_items(
-            f"Mf = {Mf:.1f} kg, Mr = {Mr:.1f} kg",
+            f"M<sub>f</sub> = {Mf:.1f} kg, M<sub>r</sub> = {Mr:.1f} kg",
             f"Iyy = {Iyy:.1f} kg m\u00b2 (two-mass model: {I_two_mass:.1f} kg m\u00b2)",
-            f"k = {k:.3f} m (two-mass: sqrt(l1 l2) = {k_two_mass:.3f} m)",
+            f"r<sub>g</sub> = {k:.3f} m (two masses: &radic;(l<sub>f</sub> l<sub>r</sub>) = "
+            f"{k_two_mass:.3f} m)",
             f"DI = {di:.2f}",
             f"F = {self.force:g} N up at the front axle:",
             f"CG {sign(bounce)}, front axle {sign(a_front)}, rear axle {sign(rear)} m/s\u00b2")

@@ -1,11 +1,13 @@
 """Lesson 01 explorer: the free response of a mass-spring-damper.
 
-Sliders for m [kg], k [N/m], b [N s/m], x0 [m] and v0 [m/s]. The plot shows
-the response x(t) from ``Oscillator.response`` (the closed form, which
+Sliders for the mass m [kg], stiffness k [N/m], damping b [N s/m], start
+height z_0 [m] and velocity zdot_0 [m/s] (course notation, notebooks/notation.md;
+the code keeps the library's names x0, v0). The plot shows the height z(t)
+from ``Oscillator.response`` (the closed form, which
 the tests hold to the numerical solution ``Oscillator.simulate`` within 1e-8)
 and, while the motion oscillates, its decay envelope. The status line gives
-the regime, zeta, wn, wd, the critical damping and the two roots of the
-characteristic equation. One axes, a fixed layout and blitting of the four
+the regime, zeta, omega_n, omega_d, the critical damping and the two roots
+lambda of the characteristic equation (the eigenvalues). One axes, a fixed layout and blitting of the four
 artists that move keep an update fast (``benchmarks/bench_01_oscillator.py``).
 """
 
@@ -50,8 +52,8 @@ class OscillatorExplorer(Explorer):
                         label="stiffness k"),
             "b": slider("b", "N s/m", 0.0, 12000.0, 50.0, model.b, fmt=".0f",
                         label="damping b"),
-            "x0": slider("x0", "m", -0.10, 0.10, 0.005, x0, fmt=".3f", label="start x0"),
-            "v0": slider("v0", "m/s", -1.0, 1.0, 0.05, v0, fmt=".2f", label="start v0"),
+            "x0": slider("x0", "m", -0.10, 0.10, 0.005, x0, fmt=".3f", label="start height z<sub>0</sub>"),
+            "v0": slider("v0", "m/s", -1.0, 1.0, 0.05, v0, fmt=".2f", label="start velocity \u017c<sub>0</sub>"),
         }
         super().__init__(controls, figsize=(PLOT_WIDTH, 3.3))
 
@@ -62,7 +64,7 @@ class OscillatorExplorer(Explorer):
         ax.axhline(0.0, color="0.6", lw=0.8)
         # Only these change with the sliders; the base class blits them onto
         # the static layer (axes, ticks, labels, legend) drawn once.
-        (self.line,) = ax.plot([], [], lw=1.8, color="C0", label="response x(t)")
+        (self.line,) = ax.plot([], [], lw=1.8, color="C0", label="height $z(t)$")
         (self.env_hi,) = ax.plot([], [], "--", lw=1.0, color="C1", label="decay envelope")
         (self.env_lo,) = ax.plot([], [], "--", lw=1.0, color="C1")
         # Drawn after the curves (a moving artist), so they never hide it.
@@ -71,8 +73,8 @@ class OscillatorExplorer(Explorer):
         self.dynamic(self.line, self.env_hi, self.env_lo, self.label)
         ax.set_xlim(self.t[0], self.t[-1])
         ax.yaxis.set_major_locator(MaxNLocator(nbins=5, symmetric=True))
-        ax.set_xlabel("time t [s]")
-        ax.set_ylabel("displacement x [mm]")
+        ax.set_xlabel("time $t$ [s]")
+        ax.set_ylabel("height $z$ [mm]")
         ax.set_title("Free response of the mass-spring-damper", loc="left")
         # Above the axes, where no curve can cover it.
         ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), ncols=2, frameon=False,
@@ -106,7 +108,7 @@ class OscillatorExplorer(Explorer):
         if osc.regime == "underdamped":
             items.append(f"log decrement &delta; = {osc.log_decrement:.3f}")
         s1, s2 = characteristic_roots(osc)
-        items.append(f"roots s = {_complex(s1)}, {_complex(s2)} 1/s")
+        items.append(f"roots &lambda; = {_complex(s1)}, {_complex(s2)} 1/s")
         status = status_items(*items, sep=", ")
         return status
 

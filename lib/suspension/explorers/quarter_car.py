@@ -46,15 +46,15 @@ class QuarterCarExplorer(Explorer):
         self.t_end = t_end
         controls = {
             "Ms": slider("Ms", "kg", 150.0, 600.0, 5.0, model.Ms, fmt=".0f",
-                         label="body mass Ms"),
+                         label="body mass M<sub>s</sub>"),
             "Mu": slider("Mu", "kg", 20.0, 100.0, 1.0, model.Mu, fmt=".0f",
-                         label="wheel mass Mu"),
+                         label="wheel mass M<sub>u</sub>"),
             "Ks": slider("Ks", "N/m", 10000.0, 80000.0, 500.0, model.Ks, fmt=".0f",
-                         label="spring Ks"),
+                         label="spring K<sub>s</sub>"),
             "bs": slider("bs", "N s/m", 0.0, 8000.0, 50.0, model.bs, fmt=".0f",
-                         label="damper bs"),
+                         label="damper b<sub>s</sub>"),
             "Ku": slider("Ku", "N/m", 60000.0, 300000.0, 2000.0, model.Ku, fmt=".0f",
-                         label="tire Ku"),
+                         label="tire K<sub>u</sub>"),
             "h": slider("h", "m", 0.01, 0.3, 0.01, height, fmt=".2f", label="step height h"),
         }
         super().__init__(controls, figsize=(PLOT_WIDTH, 3.3))
@@ -65,37 +65,37 @@ class QuarterCarExplorer(Explorer):
         # where no moving curve covers them.
         ax_z, ax_a, ax_f = self.fig.subplots(1, 3)
         keep = self.dynamic
-        self.road_line = keep(ax_z.plot([], [], color="0.5", lw=1.0, label="road Zr")[0])
-        self.body_line = keep(ax_z.plot([], [], color="C0", lw=1.6, label="body Zs")[0])
-        self.wheel_line = keep(ax_z.plot([], [], color="C1", lw=1.0, label="wheel Zu")[0])
+        self.road_line = keep(ax_z.plot([], [], color="0.5", lw=1.0, label="road $Z_r$")[0])
+        self.body_line = keep(ax_z.plot([], [], color="C0", lw=1.6, label="body $Z_s$")[0])
+        self.wheel_line = keep(ax_z.plot([], [], color="C1", lw=1.0, label="wheel $Z_u$")[0])
         ax_z.set_xlim(0.0, self.t_end)
-        ax_z.set_xlabel("time t [s]")
+        ax_z.set_xlabel("time $t$ [s]")
         ax_z.set_ylabel("road step: height [mm]")
         ax_z.legend(**_ABOVE, ncols=3)
 
         ax_a.axhline(0.0, color="0.6", lw=0.8)
-        self.acc_line = keep(ax_a.plot([], [], color="C0", lw=1.2, label="body Zs''")[0])
+        self.acc_line = keep(ax_a.plot([], [], color="C0", lw=1.2, label=r"body $\ddot Z_s$")[0])
         ax_a.set_xlim(0.0, self.t_end)
-        ax_a.set_xlabel("time t [s]")
+        ax_a.set_xlabel("time $t$ [s]")
         ax_a.set_ylabel("road step: body acceleration [m/s²]")
         self.lift_note = keep(ax_z.text(0.98, 0.04, "", transform=ax_z.transAxes, ha="right",
                                         va="bottom", color="#b00020", fontsize=8,
                                         bbox={"boxstyle": "round", "fc": "white",
                                               "ec": "#b00020"}))
 
-        self.fr_body = keep(ax_f.loglog([], [], color="C0", lw=1.6, label="body |Zs/Zr|")[0])
+        self.fr_body = keep(ax_f.loglog([], [], color="C0", lw=1.6, label="body $|Z_s/Z_r|$")[0])
         self.fr_travel = keep(ax_f.loglog([], [], color="C2", lw=1.2,
-                                          label="travel |Zs−Zu|/Zr")[0])
+                                          label="travel $|Z_s - Z_u|/|Z_r|$")[0])
         self.fr_tire = keep(ax_f.loglog([], [], color="C3", lw=1.2,
-                                        label="tire |Zu−Zr|/Zr")[0])
+                                        label="tire $|Z_u - Z_r|/|Z_r|$")[0])
         self.mode_marks = [keep(ax_f.axvline(1.0, color="0.4", lw=0.8, ls=":"))
                            for _ in range(2)]
         ax_f.set_xlim(self.f[0], self.f[-1])
         ax_f.set_ylim(1e-3, 30.0)
-        ax_f.set_xlabel("frequency f [Hz]")
+        ax_f.set_xlabel("frequency $f$ [Hz]")
         ax_f.set_ylabel("frequency response [m/m]")
         self.mode_marks[0].set_label("undamped $f_n$")
-        self.fr_body.set_label("body |Zs|/Zr")
+        self.fr_body.set_label("body $|Z_s|/|Z_r|$")
         ax_f.legend(**_ABOVE, ncols=2)
         self.ax_z, self.ax_a = ax_z, ax_a
 
@@ -131,7 +131,7 @@ class QuarterCarExplorer(Explorer):
                  f"&zeta; = {body.damping_ratio:.2f}",
                  f"wheel hop f<sub>p</sub> = {wheel.pole_frequency:.2f} Hz, "
                  f"&zeta; = {wheel.damping_ratio:.2f}",
-                 f"step: peak |Zs''| = {peak_acc:.1f} m/s<sup>2</sup>",
+                 f"step: peak |Z&#776;<sub>s</sub>| = {peak_acc:.1f} m/s&sup2;",
                  f"peak |dynamic tire force| = {peak_tire / static_load:.2f} &times; "
                  f"static load ({static_load:.0f} N)"]
         unstable = any(m.damping_ratio <= 0 for m in modes)

@@ -2,7 +2,7 @@
 
 Controls: the road class (A to E), the speed [m/s], the seed of the random
 road and a damping factor [-] that scales both of the report's dampers
-(Cdf, Cdr). Three panels:
+(b_sf, b_sr; code names Cdf, Cdr). Three panels:
 
 - the road under the front wheel and the body's center-of-gravity height over
   a short window of the ride [mm], against time
@@ -84,10 +84,10 @@ class RoughRoadExplorer(Explorer):
         controls = {
             "road_class": widgets.SelectionSlider(options=CLASSES, value=road_class,
                                                   description="ISO 8608 road class"),
-            "speed": slider("speed", "m/s", 10.0, 40.0, 1.0, speed, fmt=".0f"),
+            "speed": slider("speed", "m/s", 10.0, 40.0, 1.0, speed, fmt=".0f", label="speed v"),
             "seed": widgets.IntSlider(value=seed, min=0, max=20, description="random road seed"),
             "damping": slider("damping", "-", 0.25, 3.0, 0.05, damping, fmt=".2f",
-                              label="damper factor (× Cdf, Cdr)"),
+                              label="damper factor (× b<sub>sf</sub>, b<sub>sr</sub>)"),
         }
         self._reference = self._class_a_extremes(range(controls["seed"].min,
                                                        controls["seed"].max + 1))
@@ -118,8 +118,8 @@ class RoughRoadExplorer(Explorer):
         ax_acc = self.fig.add_subplot(grid[1, 0], sharex=ax_road)
         ax_psd = self.fig.add_subplot(grid[:, 1])
         self.road_line, self.body_line = self.dynamic(
-            ax_road.plot([], [], lw=0.9, color="0.4", label="road under front wheel Hf")[0],
-            ax_road.plot([], [], lw=1.4, color="C0", label="body height Zb")[0])
+            ax_road.plot([], [], lw=0.9, color="0.4", label="road under the front wheel $Z_{rf}$")[0],
+            ax_road.plot([], [], lw=1.4, color="C0", label="body height $Z_b$")[0])
         ax_road.set_xlim(0.0, T_END)
         ax_road.set_ylabel("height [mm]")
         self.warn_note = self.dynamic(ax_road.text(0.99, 0.04, "", transform=ax_road.transAxes,
@@ -128,18 +128,18 @@ class RoughRoadExplorer(Explorer):
                                                    "fc": "white", "ec": "#b00020"}))
         ax_road.legend(**_ABOVE, ncols=2)
         self.acc_line, self.acc_w_line = self.dynamic(
-            ax_acc.plot([], [], lw=0.8, color="C1", label="body acceleration Zb''")[0],
-            ax_acc.plot([], [], lw=1.2, color="C3", label="Wk-weighted")[0])
+            ax_acc.plot([], [], lw=0.8, color="C1", label=r"body acceleration $\ddot Z_b$")[0],
+            ax_acc.plot([], [], lw=1.2, color="C3", label="$W_k$-weighted")[0])
         ax_acc.axvspan(0.0, SKIP, color="0.92", zorder=0)
-        ax_acc.set_xlabel("time t [s]")
+        ax_acc.set_xlabel("time $t$ [s]")
         ax_acc.set_ylabel("acceleration [m/s²]")
         ax_acc.axvspan(0.0, 0.0, color="0.92", label="start-up, not counted")
         ax_acc.legend(**_ABOVE, ncols=3)
         self.psd_line, self.psd_w_line = self.dynamic(
             ax_psd.loglog([], [], lw=1.2, color="C1", label="unweighted")[0],
-            ax_psd.loglog([], [], lw=1.6, color="C3", label="Wk-weighted")[0])
+            ax_psd.loglog([], [], lw=1.6, color="C3", label="$W_k$-weighted")[0])
         ax_psd.set_xlim(F_PSD[0], F_PSD[-1])
-        ax_psd.set_xlabel("frequency f [Hz]")
+        ax_psd.set_xlabel("frequency $f$ [Hz]")
         ax_psd.set_ylabel("long-ride PSD of body acceleration [(m/s²)²/Hz]")
         ax_psd.legend(**_ABOVE, ncols=2)
         ax_psd.grid(True, which="major", color="0.9")

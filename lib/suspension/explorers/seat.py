@@ -45,11 +45,11 @@ class SeatExplorer(Explorer):
         self.t_end = t_end
         controls = {
             "Kse": slider("Kse", "N/m", 2000.0, 40000.0, 500.0, self.model.Kse, fmt=".0f",
-                          label="seat spring Kse"),
+                          label="seat spring K<sub>se</sub>"),
             "bse": slider("bse", "N s/m", 0.0, 6000.0, 50.0, self.model.bse, fmt=".0f",
-                          label="seat damper bse"),
+                          label="seat damper b<sub>se</sub>"),
             "Mse": slider("Mse", "kg", 50.0, 150.0, 1.0, self.model.Mse, fmt=".0f",
-                          label="seat + driver Mse"),
+                          label="seat + driver M<sub>se</sub>"),
         }
         super().__init__(controls, figsize=(PLOT_WIDTH, 3.6))
 
@@ -65,20 +65,20 @@ class SeatExplorer(Explorer):
         self.ax_t, self.ax_f = ax, bx
 
         ax.set_ylabel(f"acceleration after a {self.height:g} m step [m/s\u00b2]")
-        ax.set_xlabel("time t [s]")
+        ax.set_xlabel("time $t$ [s]")
         ax.set_xlim(0.0, self.t_end)
         ax.axhline(0.0, color="0.6", lw=0.8)
         self.body_line = self.dynamic(ax.plot([], [], color="C0", lw=1.4,
-                                              label="body Zs''")[0])
+                                              label=r"body $\ddot Z_s$")[0])
         self.seat_line = self.dynamic(ax.plot([], [], color="C3", lw=1.8,
-                                              label="driver Zse''")[0])
+                                              label=r"driver $\ddot Z_{se}$")[0])
         ax.legend(loc="lower right", bbox_to_anchor=(1.0, 1.0), ncols=2, frameon=False,
                   borderaxespad=0.1, fontsize=7.5)
         ax.grid(alpha=0.3)
 
 
-        bx.set_xlabel("frequency f [Hz]")
-        bx.set_ylabel("transmissibility |Zse''/Zs''| [–]")
+        bx.set_xlabel("frequency $f$ [Hz]")
+        bx.set_ylabel(r"transmissibility $|\ddot Z_{se}/\ddot Z_s|$ [–]")
         bx.set_xscale("log")
         bx.set_yscale("log")
         bx.set_xlim(self.f[0], self.f[-1])
@@ -89,7 +89,7 @@ class SeatExplorer(Explorer):
         self.tr_line = self.dynamic(bx.plot([], [], color="C3", lw=1.8,
                                             label="this seat")[0])
         self.f_mark = self.dynamic(bx.axvline(1.0, color="C2", lw=1.0,
-                                              label="seat on rigid body fn"))
+                                              label="seat alone: $f_n$ on a rigid body"))
         bx.legend(loc="lower left", bbox_to_anchor=(0.0, 1.0), ncols=2, frameon=False,
                   borderaxespad=0.1, fontsize=7.5)
         bx.grid(alpha=0.3)
