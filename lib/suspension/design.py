@@ -357,6 +357,11 @@ def _output_rows(cls, batch, names, N, n, m):
         rows[..., 3 * n + m:]
 
 
+# Above this condition number of an eigenvector matrix a design is solved by
+# scipy's Bartels-Stewart solver instead (about 1e-10 relative accuracy kept).
+_MAX_CONDITION = 1e6
+
+
 def _lyapunov_eig(lam, V, Vinv, Q):
     """P with A P + P A^T + Q = 0, A = V diag(lam) V^-1 (stacked); complex result."""
     Qt = Vinv @ Q @ np.swapaxes(Vinv, -1, -2)
@@ -382,7 +387,7 @@ def stationary_covariance(A, B, W: float, delay: float | None = None):
     B = np.asarray(B, float)
     lam, V = np.linalg.eig(A)
     cond = np.linalg.cond(V)
-    good = np.isfinite(cond) & (cond < 1e6)
+    good = np.isfinite(cond) & (cond < _MAX_CONDITION)
     P = np.empty(A.shape)
     if good.all():
         return _assemble(lam, V, np.linalg.inv(V), B, W, delay)
@@ -420,6 +425,76 @@ def _covariance_scipy(A, B, W, delay):
 
 # --- the figures of a batch of designs ---------------------------------------------
 
+@functools.cache
+def _wk_modal():
+    A, B, C, _ = _wk("k")
+    mu, Vw = linalg.eig(A)
+    Vw_inv = linalg.inv(Vw)
+    return mu, Vw, Vw_inv, (Vw_inv @ B)[:, 0], C @ Vw
+
+
+def _weighted_variances(Ac, Bc, rows, W, delay):
+    """Variances of ``rows @ x`` and of Wk applied to ``rows[:, 0] @ x`` (last column).
+
+    x' = Ac x + Bc w with white w of intensity W; for the half car the second
+    input is the first delayed by ``delay`` [s] (one per design). The car and
+    the Wk filter form a block-triangular system, so its eigenvectors follow
+    from the car's (small, per design) and the filter's (once):
+
+        V = [[Vc, 0], [Y, Vw]],  Y = Vw Yt,  Yt_ij = beta_i gamma_j / (lam_j - mu_i)
+
+    with beta = Vw^-1 Bw and gamma = c Vc. In that basis the Lyapunov equation
+    is diagonal, var_k = -W sum_ij a_ki a_kj / (lam_i + lam_j), a = (R V) o (V^-1 B).
+    Designs whose eigenvectors are nearly dependent go to scipy.
+    """
+    N, nc, m = Bc.shape
+    k = rows.shape[1]
+    lam_c, Vc = np.linalg.eig(Ac)
+    Vc_inv = np.linalg.inv(Vc)
+    mu, Vw, Vw_inv, beta, CwVw = _wk_modal()
+    gamma = (rows[:, 0:1, :] @ Vc)[:, 0, :]                          # (N, nc)
+    Yt = beta[None, :, None] * gamma[:, None, :] / (lam_c[:, None, :] - mu[None, :, None])
+    lam = np.concatenate([lam_c, np.broadcast_to(mu, (N, mu.size))], axis=1)
+    gc = Vc_inv @ Bc                                                 # (N, nc, m)
+    g = np.concatenate([gc, -Yt @ gc], axis=1)                       # V^-1 B
+    R = np.zeros((N, k + 1, lam.shape[1]), dtype=complex)            # (rows, Cw) @ V
+    R[:, :k, :nc] = rows @ Vc
+    R[:, k, :nc] = (CwVw[None] @ Yt)[:, 0, :]
+    R[:, k, nc:] = CwVw[0]
+    H = 1.0 / (lam[:, :, None] + lam[:, None, :])
+    a = R[:, :, :, None] * g[:, None, :, :]                          # (N, k+1, n, m)
+    var = -W * np.einsum("nkil,nij,nkjl->nk", a, H, a)
+    if delay is not None:
+        e = np.exp(lam * delay[:, None])
+        cross = -W * np.einsum("nki,nij,nkj->nk", a[..., 0] * e[:, None, :], H, a[..., 1])
+        var = var + 2 * cross
+    var = var.real
+    # The filter's eigenvectors are fixed (and checked by the tests); what can go
+    # wrong per design is a car mode near critical damping (Vc nearly singular)
+    # or a car eigenvalue on a Wk pole (Yt unbounded): those go to scipy.
+    norm = lambda X: np.sqrt(np.sum(np.abs(X) ** 2, axis=(-2, -1)))
+    cond = norm(Vc) * norm(Vc_inv)
+    gap = np.min(np.abs(lam_c[:, None, :] - mu[None, :, None]) / np.abs(mu)[None, :, None],
+                 axis=(1, 2))
+    bad = (~np.isfinite(cond) | (cond > _MAX_CONDITION) | (gap < 1e-6)
+           | ~np.all(np.isfinite(var), axis=1))
+    if bad.any():
+        Aw, Bw, Cw, _ = _wk("k")
+        nw = Aw.shape[0]
+        for i in np.flatnonzero(bad):
+            A = np.zeros((nc + nw, nc + nw))
+            A[:nc, :nc] = Ac[i]
+            A[nc:, :nc] = Bw @ rows[i, 0:1, :]
+            A[nc:, nc:] = Aw
+            B = np.vstack([Bc[i], np.zeros((nw, m))])
+            P = _covariance_scipy(A, B, W, None if delay is None else float(delay[i]))
+            out = np.zeros((k + 1, nc + nw))
+            out[:k, :nc] = rows[i]
+            out[k, nc:] = Cw[0]
+            var[i] = np.einsum("ki,ij,kj->k", out, P, out)
+    return var
+
+
 def _static_loads(cls, batch):
     """Static load on each tire [N], from the masses the tire carries."""
     if cls is HalfCar:
@@ -452,25 +527,13 @@ def _batch_figures(cls, params: dict, N: int, W: float, speed: float) -> dict:
         scale = np.abs(rows).max(axis=-1, keepdims=True) + 1e-300
         if np.any(np.abs(leak) > 1e-9 * scale):  # pragma: no cover - a model error
             raise ValueError(f"design: a figure of {cls.__name__} depends directly on {what}")
-    Aw, Bw, Cw, _ = _wk("k")
-    nw, nx = Aw.shape[0], 2 * n
-    A = np.zeros((N, nx + nw, nx + nw))
-    A[:, :n, n:nx] = np.eye(n)
-    A[:, n:nx, :n] = -MK
-    A[:, n:nx, n:nx] = -MC
-    A[:, nx:, :nx] = Bw[None] @ rows[:, 0:1, :]     # Wk driven by the comfort signal
-    A[:, nx:, nx:] = Aw
-    B = np.zeros((N, nx + nw, m))
-    B[:, :n] = -S
-    B[:, n:nx] = Minv @ Fud
-    delay = None
-    if cls is HalfCar:
-        delay = (batch.a + batch.b)[:, 0] / speed
-    P = stationary_covariance(A, B, W, delay)
-    out_rows = np.zeros((N, len(names) + 1, nx + nw))
-    out_rows[:, :len(names), :nx] = rows
-    out_rows[:, -1, nx:] = Cw[0]
-    var = np.einsum("nki,nij,nkj->nk", out_rows, P, out_rows)
+    Ac = np.zeros((N, 2 * n, 2 * n))
+    Ac[:, :n, n:] = np.eye(n)
+    Ac[:, n:, :n] = -MK
+    Ac[:, n:, n:] = -MC
+    Bc = np.concatenate([-S, Minv @ Fud], axis=1)
+    delay = (batch.a + batch.b)[:, 0] / speed if cls is HalfCar else None
+    var = _weighted_variances(Ac, Bc, rows, W, delay)
     rms = np.sqrt(np.clip(var, 0.0, None))
     loads = _static_loads(cls, batch)
     wheels = len(tires)
