@@ -1,0 +1,213 @@
+"""Explorer of lesson 08: choose the quarter car's spring and damper on the design map.
+
+Controls: the body's natural frequency f_n [Hz] and damping ratio zeta [-]
+(the suspension's Ks = Ms (2 pi f_n)^2 and bs = 2 zeta sqrt(Ks Ms), the wheel
+and tire as in ``car``), the ISO 8608 road class and the speed [m/s]. Four
+panels:
+
+- the design map over (f_n, zeta): contours of the Wk-weighted a_w relative
+  to ``car`` (they do not depend on road or speed: every figure scales with
+  the square root of the road's velocity PSD), the region where the 3-sigma
+  travel exceeds the clearance on this road at this speed (gray), the
+  reference car and the chosen design;
+- the trade-off: a_w against the dynamic tire load, both relative to
+  ``car``, for every design of the map, with the Pareto front of the designs
+  that respect the travel limit;
+- the body acceleration after a half-sine bump at this speed (exact
+  simulation), chosen design against ``car``;
+- a few seconds of Wk-weighted body acceleration on a random road of this
+  class and speed (exact simulation, filtered as an instrument would), over
+  the reference car's stationary a_w.
+
+The status line gives the chosen design's exact stationary figures
+(:func:`suspension.design.ride_figures`) with their ISO 2631-1 comfort reaction.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import ipywidgets as widgets
+import numpy as np
+
+from .. import design, ride, roads
+from ..quarter_car import QuarterCar
+from ._base import Explorer, nice_limits, slider
+
+__all__ = ["DesignExplorer", "pareto_front"]
+
+CLASSES = ("A", "B", "C", "D", "E")
+F_GRID = np.linspace(0.7, 2.2, 61)      # body natural frequency [Hz]
+Z_GRID = np.linspace(0.1, 0.9, 57)      # body damping ratio [-]
+T_BUMP, T_ROAD, DT = 2.0, 4.0, 2e-3     # windows [s] and sample interval [s]
+SKIP = 2.0                              # start-up of the random-road window [s]
+
+
+def pareto_front(cost_a, cost_b, feasible=None) -> np.ndarray:
+    """Indices (into the flattened arrays) of the designs no other feasible design beats
+    in both costs, sorted by ``cost_a``."""
+    a, b = np.ravel(cost_a), np.ravel(cost_b)
+    ok = np.ones(a.shape, bool) if feasible is None else np.ravel(feasible)
+    idx = np.flatnonzero(ok)
+    if idx.size == 0:
+        return idx
+    idx = idx[np.lexsort((b[idx], a[idx]))]
+    best = np.minimum.accumulate(b[idx])
+    keep = np.r_[True, best[1:] < best[:-1]]
+    return idx[keep]
+
+
+def suspension_for(car: QuarterCar, f_n: float, zeta: float) -> QuarterCar:
+    """``car`` with Ks = Ms (2 pi f_n)^2 and bs = 2 zeta sqrt(Ks Ms) (body on its spring)."""
+    Ks = car.Ms * (2 * np.pi * f_n) ** 2
+    return car.replace(Ks=Ks, bs=2 * zeta * np.sqrt(Ks * car.Ms))
+
+
+@functools.lru_cache(maxsize=8)
+def _road(seed: int):
+    return roads.iso8608("A", 40.0 * (T_ROAD + 0.5), dx=0.05, seed=seed)
+
+
+class DesignExplorer(Explorer):
+    """Spring and damper of a quarter car on the comfort / road-holding / travel map.
+
+    car        the reference car (default ``QuarterCar.seed()``, the report's
+               appendix A car without its seat); its Ms, Mu, Ku stay
+    clearance  travel to the bump stop [m]; the 3-sigma travel must stay below it
+    """
+
+    def __init__(self, car: QuarterCar | None = None, clearance: float = 0.06,
+                 road_class: str = "C", speed: float = 20.0):
+        self.car = QuarterCar.seed() if car is None else car
+        self.clearance = clearance
+        ref = design.ride_figures(self.car, "A", 10.0)
+        f0 = np.sqrt(self.car.Ks / self.car.Ms) / (2 * np.pi)
+        z0 = self.car.bs / (2 * np.sqrt(self.car.Ks * self.car.Ms))
+        self.reference = (f0, z0)
+        F, Z = np.meshgrid(F_GRID, Z_GRID, indexing="ij")
+        Ks = self.car.Ms * (2 * np.pi * F) ** 2
+        grid = design.sweep(self.car, "A", 10.0, Ks=Ks, bs=2 * Z * np.sqrt(Ks * self.car.Ms),
+                            progress=False)
+        # Relative figures: independent of the road class and the speed.
+        self.rel_aw = grid["a_w"] / ref["a_w"]
+        self.rel_tire = grid["tire_load"] / ref["tire_load"]
+        self.travel_a10 = grid["travel_rms"]            # class A at 10 m/s [m]
+        self.unit_w = design.road_velocity_psd("A", 10.0)
+        style = {"description_width": "8em"}
+        layout = widgets.Layout(width="26em")
+        controls = {
+            "f_n": slider("body f_n", "Hz", F_GRID[0], F_GRID[-1], 0.005, round(f0, 3), fmt=".3f"),
+            "zeta": slider("body zeta", "-", Z_GRID[0], Z_GRID[-1], 0.005, round(z0, 3), fmt=".3f"),
+            "road_class": widgets.SelectionSlider(options=CLASSES, value=road_class,
+                                                  description="road class", style=style,
+                                                  layout=layout),
+            "speed": slider("speed", "m/s", 10.0, 40.0, 1.0, speed, fmt=".0f"),
+        }
+        super().__init__(controls, figsize=(11.0, 6.4))
+
+    def _scale(self, road_class, speed) -> float:
+        """Factor on every RMS figure against class A at 10 m/s."""
+        return float(np.sqrt(design.road_velocity_psd(road_class, speed) / self.unit_w))
+
+    def _build(self) -> None:
+        fig = self.fig
+        grid = fig.add_gridspec(2, 2)
+        ax_map = fig.add_subplot(grid[0, 0])
+        ax_par = fig.add_subplot(grid[0, 1])
+        ax_bump = fig.add_subplot(grid[1, 0])
+        ax_road = fig.add_subplot(grid[1, 1])
+        levels = [0.6, 0.7, 0.8, 0.9, 1.0, 1.2, 1.5, 2.0]
+        cs = ax_map.contour(F_GRID, Z_GRID, self.rel_aw.T, levels=levels, colors="C0",
+                            linewidths=0.9)
+        ax_map.clabel(cs, fmt="%.1f", fontsize=7)
+        extent = (F_GRID[0], F_GRID[-1], Z_GRID[0], Z_GRID[-1])
+        self.infeasible = self.dynamic(ax_map.imshow(
+            np.zeros((Z_GRID.size, F_GRID.size, 4)), origin="lower", extent=extent,
+            aspect="auto", interpolation="nearest"))
+        f0, z0 = self.reference
+        ax_map.plot([f0], [z0], "s", color="k", ms=6, label="reference car")
+        self.map_mark = self.dynamic(ax_map.plot([], [], "o", color="C3", ms=8,
+                                                 label="your design")[0])
+        ax_map.set_xlabel("body natural frequency $f_n$ [Hz]")
+        ax_map.set_ylabel("body damping ratio $\\zeta$ [-]")
+        ax_map.set_title("$a_w$ / reference (gray: 3$\\sigma$ travel > clearance)", fontsize=10)
+        ax_map.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=7, framealpha=0.9)
+
+        ax_par.plot(self.rel_tire.ravel(), self.rel_aw.ravel(), ".", color="0.8", ms=2,
+                    label="designs of the map")
+        ax_par.plot([1.0], [1.0], "s", color="k", ms=6, label="reference car")
+        self.front_line = self.dynamic(ax_par.plot([], [], "-", color="C2", lw=2.0,
+                                                   label="Pareto front (travel OK)")[0])
+        self.par_mark = self.dynamic(ax_par.plot([], [], "o", color="C3", ms=8,
+                                                 label="your design")[0])
+        ax_par.set_xlim(0.6, 2.0)
+        ax_par.set_ylim(0.3, 2.0)
+        ax_par.set_xlabel("dynamic tire load / reference [-]")
+        ax_par.set_ylabel("$a_w$ / reference [-]")
+        ax_par.set_title("Comfort against road holding", fontsize=10)
+        ax_par.legend(loc="upper right", fontsize=7)
+
+        self.bump_ref = self.dynamic(ax_bump.plot([], [], color="k", lw=1.0,
+                                                  label="reference car")[0])
+        self.bump_line = self.dynamic(ax_bump.plot([], [], color="C3", lw=1.4,
+                                                   label="your design")[0])
+        ax_bump.set_xlim(0.0, T_BUMP)
+        ax_bump.set_xlabel("time t [s]")
+        ax_bump.set_ylabel("body acceleration [m/s$^2$]")
+        ax_bump.set_title("Bump 50 mm high, 1 m long, at this speed", fontsize=10)
+        ax_bump.legend(loc="upper right", fontsize=7)
+
+        self.road_ref = self.dynamic(ax_road.plot([], [], color="k", lw=0.8,
+                                                  label="reference car")[0])
+        self.road_line = self.dynamic(ax_road.plot([], [], color="C3", lw=1.0,
+                                                   label="your design")[0])
+        ax_road.set_xlim(0.0, T_ROAD - SKIP)
+        ax_road.set_ylim(-4.0, 4.0)
+        ax_road.set_xlabel("time after start-up t [s]")
+        ax_road.set_ylabel("$W_k$-weighted acc. / reference $a_w$ [-]")
+        ax_road.set_title("Random road of this class and speed", fontsize=10)
+        ax_road.legend(loc="upper right", fontsize=7)
+        self.ax_bump, self.ax_road = ax_bump, ax_road
+
+    def _draw(self, f_n, zeta, road_class, speed) -> str:
+        car = suspension_for(self.car, f_n, zeta)
+        scale = self._scale(road_class, speed)
+        fig = design.ride_figures(car, road_class, speed)
+        ref = design.ride_figures(self.car, road_class, speed)
+        too_far = 3.0 * scale * self.travel_a10 > self.clearance
+        rgba = np.zeros(too_far.T.shape + (4,))
+        rgba[too_far.T] = (0.5, 0.5, 0.5, 0.55)
+        self.infeasible.set_data(rgba)
+        self.map_mark.set_data([f_n], [zeta])
+        front = pareto_front(self.rel_aw, self.rel_tire, ~too_far)
+        self.front_line.set_data(self.rel_tire.ravel()[front], self.rel_aw.ravel()[front])
+        self.par_mark.set_data([fig["tire_load"] / ref["tire_load"]], [fig["a_w"] / ref["a_w"]])
+
+        bump = roads.bump(0.05, 1.0).at_speed(speed)
+        for line, model in ((self.bump_line, car), (self.bump_ref, self.car)):
+            res = model.simulate(bump, T_BUMP, DT)
+            line.set_data(res.t, res["body_acceleration"])
+            if model is car:
+                peak = float(np.max(np.abs(res["body_acceleration"])))
+        peak_ref = float(np.max(np.abs(self.bump_ref.get_ydata())))
+        top = max(peak, peak_ref)
+        self.autoscale(self.ax_bump, -top, top)
+
+        # A class is the class A road scaled; relative to the reference car's a_w
+        # the trace does not depend on the class (fixed axes, no full redraw).
+        road = _road(0).at_speed(speed)
+        size = scale / self._scale("A", speed)
+        for line, model in ((self.road_line, car), (self.road_ref, self.car)):
+            res = model.simulate(road, T_ROAD, DT)
+            aw = size * ride.weighted_acceleration(res["body_acceleration"], 1.0 / DT, "k")
+            keep = res.t >= SKIP
+            line.set_data(res.t[keep] - SKIP, aw[keep] / ref["a_w"])
+
+        ok = 3 * fig["travel_rms"] <= self.clearance
+        return (f"<b>K<sub>s</sub> = {car.Ks:.0f} N/m, b<sub>s</sub> = {car.bs:.0f} N s/m</b> "
+                f"(class {road_class}, {speed:.0f} m/s): a<sub>w</sub> = {fig['a_w']:.2f} m/s&sup2; "
+                f"(<i>{ride.comfort_label(fig['a_w'])}</i>; reference {ref['a_w']:.2f}), "
+                f"dynamic tire load {fig['tire_load']:.3f} (reference {ref['tire_load']:.3f}), "
+                f"RMS travel {1e3 * fig['travel_rms']:.1f} mm "
+                f"(3&sigma; {'within' if ok else '<b>beyond</b>'} the {1e3 * self.clearance:.0f} mm "
+                f"clearance), static sag {1e3 * fig['static_sag']:.0f} mm")
