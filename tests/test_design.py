@@ -105,6 +105,12 @@ def test_ride_figures_match_the_frequency_domain_integral(model, speed):
         np.testing.assert_allclose(tire[i], ride.rms_from_psd(F, psd[name]) / loads[i], rtol=1e-3)
     for i, name in enumerate(travels):
         np.testing.assert_allclose(travel[i], ride.rms_from_psd(F, psd[name]), rtol=1e-3)
+    if isinstance(model, SeatQuarterCar):
+        seat = ride.response_psd(model, Unbanded("C"), speed, F, names=["seat_deflection"])
+        np.testing.assert_allclose(fig["seat_travel_rms"],
+                                   ride.rms_from_psd(F, seat["seat_deflection"]), rtol=1e-3)
+        np.testing.assert_allclose(fig["static_sag"], (model.Ms + model.Mse) * GRAVITY / model.Ks,
+                                   rtol=1e-12)
 
 
 def test_stationary_covariance_with_a_delayed_input_equals_scipy_and_is_symmetric():

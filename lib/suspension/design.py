@@ -67,7 +67,8 @@ __all__ = ["road_velocity_psd", "closed_forms", "white_noise_variances", "optima
            "FIGURE_UNITS"]
 
 #: Units of the figures returned by :func:`ride_figures` and :func:`sweep`.
-FIGURE_UNITS = {"a_w": "m/s^2", "a_rms": "m/s^2", "tire_load": "-", "travel_rms": "m"}
+FIGURE_UNITS = {"a_w": "m/s^2", "a_rms": "m/s^2", "tire_load": "-", "travel_rms": "m",
+                "static_sag": "m", "seat_travel_rms": "m"}
 
 # What each model's figures are made of: the signal that comfort weights, the
 # tire forces and suspension deflections per wheel (names of the model's signals).
@@ -518,7 +519,8 @@ def _batch_figures(cls, params: dict, N: int, W: float, speed: float) -> dict:
     MK, MC = Minv @ K, Minv @ C
     batch = _Batch(cls, {k: v[:, None] for k, v in params.items()})
     comfort, tires, travels = _SPECS[cls]
-    names = [comfort, *tires, *travels]
+    extra = ["seat_deflection"] if cls is SeatQuarterCar else []
+    names = [comfort, *tires, *travels, *extra]
     Cq, Cqd, Cqdd, Cu, Cud = _output_rows(cls, batch, names, N, n, m)
     rows = np.concatenate([Cq - Cqdd @ MK, Cqd - Cqdd @ MC], axis=-1)
     # A stationary figure must not see the road height itself (a random walk) nor
@@ -538,10 +540,12 @@ def _batch_figures(cls, params: dict, N: int, W: float, speed: float) -> dict:
     loads = _static_loads(cls, batch)
     wheels = len(tires)
     q_static = np.linalg.solve(K, G * GRAVITY)[..., 0]           # from the unloaded springs
-    sag = -np.einsum("nki,ni->nk", Cq[:, 1 + wheels:, :], q_static)
+    sag = -np.einsum("nki,ni->nk", Cq[:, 1 + wheels:1 + 2 * wheels, :], q_static)
     out = {"a_w": rms[:, -1], "a_rms": rms[:, 0],
            "tire_load": np.stack([rms[:, 1 + i] / loads[i][:, 0] for i in range(wheels)], -1),
            "travel_rms": rms[:, 1 + wheels:1 + 2 * wheels], "static_sag": sag}
+    if extra:
+        out["seat_travel_rms"] = rms[:, len(names) - 1]
     return out
 
 
@@ -557,7 +561,9 @@ def _package(cls, values: dict, shape, description) -> Figures:
     """Per-wheel figures: floats/arrays for one wheel, a trailing axis (front, rear) for two."""
     wheels = values["tire_load"].shape[-1]
     out, units = {}, {}
-    for key in ("a_w", "a_rms", "tire_load", "travel_rms", "static_sag"):
+    for key in ("a_w", "a_rms", "tire_load", "travel_rms", "static_sag", "seat_travel_rms"):
+        if key not in values:
+            continue
         v = values[key]
         unit = FIGURE_UNITS.get(key, "m")
         if v.ndim == 1:
@@ -589,6 +595,7 @@ def ride_figures(model, road_class, speed: float) -> Figures:
     ``"tire_load"``   RMS dynamic tire force over the static wheel load [-]
     ``"travel_rms"``  RMS suspension deflection [m]
     ``"static_sag"``  static compression of the suspension under the weights [m]
+    ``"seat_travel_rms"``  (``SeatQuarterCar`` only) RMS seat deflection Zse - Zs [m]
 
     For the half car the per-wheel figures are arrays ``[front, rear]`` and are
     also given as ``"tire_load_front"``, ``"tire_load_rear"``, ``"travel_rms_front"``,
