@@ -674,6 +674,7 @@ def sweep(model, road_class, speed: float, *, progress: bool | None = None,
     chunk = max(int(chunk), 1)
     pieces = []
     bar = None
+    _batched_matrices(cls)      # derived and compiled once per class: not part of the estimate
     start = time.perf_counter()
     try:
         for lo in range(0, N, chunk):
