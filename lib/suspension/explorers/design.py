@@ -93,6 +93,10 @@ class DesignExplorer(Explorer):
         self.rel_tire = grid["tire_load"] / ref["tire_load"]
         self.travel_a10 = grid["travel_rms"]            # class A at 10 m/s [m]
         self.unit_w = design.road_velocity_psd("A", 10.0)
+        # Fixed limits for the bump panel (no full redraw on a slider move): twice
+        # the reference car's peak at the top speed.
+        top = self.car.simulate(roads.bump(0.05, 1.0).at_speed(40.0), T_BUMP, DT)
+        self.bump_limit = nice_limits(0.0, 2.0 * float(np.max(np.abs(top["body_acceleration"]))))[1]
         style = {"description_width": "8em"}
         layout = widgets.Layout(width="26em")
         controls = {
@@ -152,6 +156,7 @@ class DesignExplorer(Explorer):
         self.bump_line = self.dynamic(ax_bump.plot([], [], color="C3", lw=1.4,
                                                    label="your design")[0])
         ax_bump.set_xlim(0.0, T_BUMP)
+        ax_bump.set_ylim(-self.bump_limit, self.bump_limit)
         ax_bump.set_xlabel("time t [s]")
         ax_bump.set_ylabel("body acceleration [m/s$^2$]")
         ax_bump.set_title("Bump 50 mm high, 1 m long, at this speed", fontsize=10)
@@ -187,11 +192,6 @@ class DesignExplorer(Explorer):
         for line, model in ((self.bump_line, car), (self.bump_ref, self.car)):
             res = model.simulate(bump, T_BUMP, DT)
             line.set_data(res.t, res["body_acceleration"])
-            if model is car:
-                peak = float(np.max(np.abs(res["body_acceleration"])))
-        peak_ref = float(np.max(np.abs(self.bump_ref.get_ydata())))
-        top = max(peak, peak_ref)
-        self.autoscale(self.ax_bump, -top, top)
 
         # A class is the class A road scaled; relative to the reference car's a_w
         # the trace does not depend on the class (fixed axes, no full redraw).
