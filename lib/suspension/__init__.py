@@ -10,7 +10,7 @@ course's matrices are tiny, and threads made them 20 times slower here.
 """
 
 from . import _threads  # noqa: F401  (first, before any matrix work)
-from . import data, ride, roads
+from . import data, design, ride, roads
 from .half_car import HalfCar
 from .inertia import (axle_loads, dynamic_index, initial_axle_accelerations, pitch_inertia,
                       radius_of_gyration, two_mass_inertia_derivation)
@@ -27,5 +27,5 @@ __all__ = [
     "pitch_inertia", "radius_of_gyration", "dynamic_index", "axle_loads",
     "initial_axle_accelerations", "two_mass_inertia_derivation",
     "SimulationResult", "FrequencyResponse",
-    "data", "ride", "roads",
+    "data", "design", "ride", "roads",
 ]

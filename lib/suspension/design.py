@@ -98,7 +98,8 @@ def road_velocity_psd(road_class, speed: float) -> float:
 
 
 def _intensity(road_class, speed) -> float:
-    """Intensity W [m^2/s^3... per the Lyapunov equation]: half the one-sided PSD."""
+    """Intensity W [m^2/s] of the white road velocity (autocorrelation W delta(tau)):
+    half its one-sided PSD."""
     return 0.5 * road_velocity_psd(road_class, speed)
 
 
