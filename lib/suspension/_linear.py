@@ -359,8 +359,11 @@ class LinearModel(Model):
         # Road rate on the interval that starts at each output time (first-order hold).
         u_rate = np.zeros_like(u_now)
         if t.size > 1 and names:
-            ur = np.array([sample_road(nm, roads[nm], t + eps) for nm in names])
-            ul = np.array([sample_road(nm, roads[nm], t - eps) for nm in names])
+            if extra:
+                ur = np.array([sample_road(nm, roads[nm], t + eps) for nm in names])
+                ul = np.array([sample_road(nm, roads[nm], t - eps) for nm in names])
+            else:  # the integration grid is t: the same one-sided samples
+                ur, ul = u_plus, u_minus
             slope = (ul[:, 1:] - ur[:, :-1]) / np.diff(t)
             u_rate[:, :-1] = slope
             u_rate[:, -1] = slope[:, -1]

@@ -80,7 +80,12 @@ def propagate(A, B, t, u_plus, u_minus, x0):
 
 
 class _ModalBasis:
-    """Eigen-decomposition of A, used to run ``x[k+1] = Phi x[k] + w[k]`` fast."""
+    """Eigen-decomposition of A, used to run ``x[k+1] = Phi x[k] + w[k]`` fast.
+
+    A real A has its complex eigenvalues in conjugate pairs whose modal
+    responses are conjugate too: only one of each pair is run, and its
+    contribution to the (real) state counted twice.
+    """
 
     def __init__(self, A):
         self.lam, self.V = linalg.eig(A)
@@ -88,13 +93,25 @@ class _ModalBasis:
         self.usable = bool(np.isfinite(cond) and cond < _MAX_MODAL_CONDITION)
         if self.usable:
             self.Vinv = linalg.inv(self.V)
+            scale = float(np.max(np.abs(self.lam))) if self.lam.size else 1.0
+            upper = self.lam.imag > 1e-9 * scale
+            real = np.abs(self.lam.imag) <= 1e-9 * scale
+            if np.count_nonzero(upper) != np.count_nonzero(self.lam.imag < -1e-9 * scale):
+                keep, weight = np.ones(self.lam.size, bool), np.ones(self.lam.size)
+            else:
+                keep = upper | real
+                weight = np.where(upper, 2.0, 1.0)[keep]
+            self.keep = keep
+            self.Vw = self.V[:, keep] * weight
+            self.Vinv_keep = self.Vinv[keep]
 
     def run(self, h, x0, w):
-        mu = np.exp(self.lam * h)
-        y0 = self.Vinv @ x0
-        g = self.Vinv @ w
+        lam = self.lam[self.keep]
+        mu = np.exp(lam * h)
+        y0 = self.Vinv_keep @ x0
+        g = self.Vinv_keep @ w
         y = np.empty(g.shape, dtype=complex)
         for i, mu_i in enumerate(mu):
             # y[k+1] = mu y[k] + g[k], started from y0 through the filter state.
             y[i], _ = signal.lfilter([1.0], [1.0, -mu_i], g[i], zi=[mu_i * y0[i]])
-        return (self.V @ y).real
+        return (self.Vw @ y).real
