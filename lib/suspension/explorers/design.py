@@ -7,9 +7,10 @@ panels:
 
 - the design map over (f_n, zeta): contours of the Wk-weighted a_w relative
   to ``car`` (they do not depend on road or speed: every figure scales with
-  the square root of the road's velocity PSD), the region where the 3-sigma
-  travel exceeds the clearance on this road at this speed (gray), the
-  reference car and the chosen design;
+  the square root of the road's velocity PSD), the line below which the
+  3-sigma travel exceeds the clearance on this road at this speed (the travel
+  depends on bs alone, so the line is bs = constant), the reference car and
+  the chosen design;
 - the trade-off: a_w against the dynamic tire load, both relative to
   ``car``, for every design of the map, with the Pareto front of the designs
   that respect the travel limit;
@@ -124,17 +125,18 @@ class DesignExplorer(Explorer):
         cs = ax_map.contour(F_GRID, Z_GRID, self.rel_aw.T, levels=levels, colors="C0",
                             linewidths=0.9)
         ax_map.clabel(cs, fmt="%.1f", fontsize=7)
-        extent = (F_GRID[0], F_GRID[-1], Z_GRID[0], Z_GRID[-1])
-        self.infeasible = self.dynamic(ax_map.imshow(
-            np.zeros((Z_GRID.size, F_GRID.size, 4)), origin="lower", extent=extent,
-            aspect="auto", interpolation="nearest"))
+        # Moving artists are lines only (what every explorer's view can draw).
+        self.limit_line = self.dynamic(ax_map.plot([], [], "--", color="0.35", lw=2.0,
+                                                   label="3$\\sigma$ travel = clearance")[0])
         f0, z0 = self.reference
         ax_map.plot([f0], [z0], "s", color="k", ms=6, label="reference car")
         self.map_mark = self.dynamic(ax_map.plot([], [], "o", color="C3", ms=8,
                                                  label="your design")[0])
         ax_map.set_xlabel("body natural frequency $f_n$ [Hz]")
         ax_map.set_ylabel("body damping ratio $\\zeta$ [-]")
-        ax_map.set_title("$a_w$ / reference (gray: 3$\\sigma$ travel > clearance)", fontsize=10)
+        ax_map.set_xlim(F_GRID[0], F_GRID[-1])
+        ax_map.set_ylim(Z_GRID[0], Z_GRID[-1])
+        ax_map.set_title("$a_w$ / reference (below the dashed line: travel too large)", fontsize=10)
         ax_map.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=7, framealpha=0.9)
 
         ax_par.plot(self.rel_tire.ravel(), self.rel_aw.ravel(), ".", color="0.8", ms=2,
@@ -180,9 +182,11 @@ class DesignExplorer(Explorer):
         fig = design.ride_figures(car, road_class, speed)
         ref = design.ride_figures(self.car, road_class, speed)
         too_far = 3.0 * scale * self.travel_a10 > self.clearance
-        rgba = np.zeros(too_far.T.shape + (4,))
-        rgba[too_far.T] = (0.5, 0.5, 0.5, 0.55)
-        self.infeasible.set_data(rgba)
+        # The travel variance is proportional to 1 / bs: the reference car's gives
+        # the least bs, and zeta = bs / (2 Ms 2 pi f_n) on the map.
+        b_min = self.car.bs * (3.0 * ref["travel_rms"] / self.clearance) ** 2
+        f_line = np.linspace(F_GRID[0], F_GRID[-1], 200)
+        self.limit_line.set_data(f_line, b_min / (4 * np.pi * self.car.Ms * f_line))
         self.map_mark.set_data([f_n], [zeta])
         front = pareto_front(self.rel_aw, self.rel_tire, ~too_far)
         self.front_line.set_data(self.rel_tire.ravel()[front], self.rel_aw.ravel()[front])
