@@ -1,12 +1,22 @@
 """Lessons executed once per test session, for the tests that read their outputs.
 
-Each lesson runs top to bottom in a fresh kernel (as nbmake runs it), with
-``SUSPENSION_CHECK_LOG`` set so that every self-check records the value it
-expects. The executed copy is written to ``build/executed/`` (ignored by git).
+Each lesson runs top to bottom in a fresh kernel (as nbmake runs it), with two
+additions for the exercise tests:
+
+* ``SUSPENSION_CHECK_LOG`` is set, so that every self-check records the value
+  it expects (``suspension.exercises``);
+* after every self-check cell a cell is inserted that runs the exercise's
+  worked solution (the python blocks of the next ``<details>`` cell) and then
+  the same check, in a copy of the namespace so that later cells see the lesson
+  as it was. Inserted cells start with ``MARK``; the answer-leak test ignores them.
+
+One execution serves both tests (a lesson takes 10-40 s). The executed copy is
+written to ``build/executed/`` (ignored by git) for a reader who wants to look.
 """
 
 from __future__ import annotations
 
+import copy
 import json
 import os
 import re
@@ -19,56 +29,34 @@ ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = ROOT / "notebooks"
 LESSONS = sorted(NOTEBOOKS.glob("[0-9][0-9]-*.ipynb"))
 EXECUTED = ROOT / "build" / "executed"
+SOLUTION_BLOCK = re.compile(r"```python\n(.*?)```", re.S)
+MARK = "# worked solution of the exercise above, run against its self-check"
+
+
+def source(cell) -> str:
+    src = cell["source"]
+    return "".join(src) if isinstance(src, list) else src
+
+
+def is_inserted(cell) -> bool:
+    return cell["cell_type"] == "code" and source(cell).startswith(MARK)
 
 
 @dataclass(frozen=True)
 class ExecutedLesson:
     path: Path            # source lesson
-    notebook: dict        # the executed notebook (nbformat node)
+    notebook: dict        # the executed notebook with the inserted solution cells
     checks: tuple         # ({"expected": float, "rtol": float}, ...) in run order
+    solutions: tuple      # per self-check cell of the lesson: the solution code run, or None
 
 
-@lru_cache(maxsize=None)
-def executed(path: Path) -> ExecutedLesson:
-    import nbclient
-    import nbformat
-
-    nb = nbformat.read(path, as_version=4)
-    with tempfile.TemporaryDirectory() as tmp:
-        log = Path(tmp) / "checks.jsonl"
-        log.touch()
-        old = os.environ.get("SUSPENSION_CHECK_LOG")
-        os.environ["SUSPENSION_CHECK_LOG"] = str(log)  # inherited by the kernel
-        try:
-            nbclient.NotebookClient(nb, timeout=300, kernel_name="python3",
-                                    resources={"metadata": {"path": str(NOTEBOOKS)}}).execute()
-        finally:
-            if old is None:
-                del os.environ["SUSPENSION_CHECK_LOG"]
-            else:
-                os.environ["SUSPENSION_CHECK_LOG"] = old
-        checks = tuple(json.loads(line) for line in log.read_text().splitlines() if line)
-    EXECUTED.mkdir(parents=True, exist_ok=True)
-    nbformat.write(nb, EXECUTED / path.name)
-    return ExecutedLesson(path, nb, checks)
-
-
-SOLUTION_BLOCK = re.compile(r"```python\n(.*?)```", re.S)
-MARK = "# worked solution of the exercise above, run against its self-check"
-
-
-def with_solutions(nb: dict) -> tuple[dict, list]:
-    """A copy of ``nb`` in which every self-check cell is followed by a cell
-    that runs the exercise's worked solution (the python blocks of the next
-    ``<details>`` cell) and then the same check. The solution runs in a copy
-    of the namespace so that later cells see the lesson as it was.
-    Returns the copy and, per self-check cell, its exercise's solution or None."""
-    import copy
+def with_solutions(nb):
+    """A copy of ``nb`` with a solution cell after every self-check cell, and
+    per self-check cell its exercise's solution code (None if it has none)."""
     import nbformat
 
     nb = copy.deepcopy(nb)
     cells, found = [], []
-    source = lambda c: "".join(c["source"]) if isinstance(c["source"], list) else c["source"]
     for i, cell in enumerate(nb.cells):
         cells.append(cell)
         if cell.cell_type != "code" or "check(" not in source(cell):
@@ -87,16 +75,31 @@ def with_solutions(nb: dict) -> tuple[dict, list]:
             f"{MARK}\n_ns = dict(globals())\nexec(compile({code!r}, '<solution>', 'exec'), _ns)\n"
             "del _ns"))
     nb.cells = cells
-    return nb, found
+    return nb, tuple(found)
 
 
 @lru_cache(maxsize=None)
-def executed_solutions(path: Path) -> tuple[dict, list]:
-    """The lesson with its worked solutions run against their checks, executed."""
+def executed(path: Path) -> ExecutedLesson:
     import nbclient
     import nbformat
 
-    nb, found = with_solutions(nbformat.read(path, as_version=4))
-    nbclient.NotebookClient(nb, timeout=300, kernel_name="python3",
-                            resources={"metadata": {"path": str(NOTEBOOKS)}}).execute()
-    return nb, found
+    nb, solutions = with_solutions(nbformat.read(path, as_version=4))
+    with tempfile.TemporaryDirectory() as tmp:
+        log = Path(tmp) / "checks.jsonl"
+        log.touch()
+        old = os.environ.get("SUSPENSION_CHECK_LOG")
+        os.environ["SUSPENSION_CHECK_LOG"] = str(log)  # inherited by the kernel
+        try:
+            # A failing worked solution is reported by its test, not as a crash;
+            # nbmake separately requires the lesson itself to run without error.
+            nbclient.NotebookClient(nb, timeout=300, kernel_name="python3", allow_errors=True,
+                                    resources={"metadata": {"path": str(NOTEBOOKS)}}).execute()
+        finally:
+            if old is None:
+                del os.environ["SUSPENSION_CHECK_LOG"]
+            else:
+                os.environ["SUSPENSION_CHECK_LOG"] = old
+        checks = tuple(json.loads(line) for line in log.read_text().splitlines() if line)
+    EXECUTED.mkdir(parents=True, exist_ok=True)
+    nbformat.write(nb, EXECUTED / path.name)
+    return ExecutedLesson(path, nb, checks, solutions)

@@ -18,7 +18,7 @@ import re
 
 import pytest
 
-from _executed import LESSONS, executed
+from _executed import LESSONS, executed, is_inserted
 
 VERDICT = re.compile(r"^(No answer yet|Correct:|Not yet:|Your answer)", re.M)
 # A number not glued to a name (x0, Ex1, H2 and 1e-3's exponent are not numbers).
@@ -93,9 +93,11 @@ def leaks(cells, checks):
     texts = [_visible_text(c) for c in cells]
     for check, index in zip(checks, where):
         expected, rtol = abs(check["expected"]), check["rtol"]
-        if expected == 0:
-            continue
+        if expected == 0 or is_inserted(cells[index]):
+            continue  # a worked solution's own check (inserted by the test) is not an exercise
         for j in range(index):
+            if is_inserted(cells[j]):
+                continue
             for value, m in _numbers(texts[j]):
                 for scale_name, scale in SCALES.items():
                     if abs(value * scale - expected) <= rtol * expected:
@@ -158,17 +160,27 @@ def test_the_leak_finder_reads_comments_and_outputs_not_code_literals():
 @pytest.mark.parametrize("path", LESSONS, ids=lambda p: p.name)
 def test_worked_solutions_pass_their_own_self_checks(path):
     """Every exercise's worked solution, run as a student would paste it, gets "Correct"."""
-    from _executed import MARK, executed_solutions
-
-    nb, found = executed_solutions(path)
-    missing = [i + 1 for i, code in enumerate(found) if code is None]
+    lesson = executed(path)
+    missing = [i + 1 for i, code in enumerate(lesson.solutions) if code is None]
     assert not missing, (f"{path.name}: self-checks number {missing} have no runnable worked "
                          "solution (a ```python block setting `answer` in the next <details>)")
     verdicts = []
-    for cell in nb.cells:
-        if cell.cell_type == "code" and "".join(cell.source).startswith(MARK):
+    for cell in lesson.notebook.cells:
+        if is_inserted(cell):
             text = "".join(o.get("text", "") for o in cell.outputs if o.get("output_type") == "stream")
             errors = [o for o in cell.outputs if o.get("output_type") == "error"]
             verdicts.append("error: " + errors[0]["evalue"] if errors else text.strip())
+    assert len(verdicts) == len(lesson.solutions)
     wrong = [(i + 1, v) for i, v in enumerate(verdicts) if not v.startswith("Correct")]
     assert not wrong, f"{path.name}: worked solutions that fail their own check: {wrong}"
+
+
+def test_the_leak_finder_skips_the_worked_solutions_the_test_inserts():
+    from _executed import MARK
+
+    checks = [{"expected": 0.2658, "rtol": 0.01}, {"expected": 0.2658, "rtol": 0.01}]
+    cells = [{"cell_type": "code", "source": "check(answer, zeta)",
+              "outputs": [{"output_type": "stream", "text": "No answer yet\n"}]},
+             {"cell_type": "code", "source": MARK + "\n...",
+              "outputs": [{"output_type": "stream", "text": "0.2658\nCorrect: 0.2658.\n"}]}]
+    assert leaks(cells, checks) == []
