@@ -15,7 +15,9 @@ median and 90th percentile, and where the time goes:
   draw      browser: drawing the moving parts on the canvas (+ decoding a new
             background PNG when one came: "decode")
   comm      the rest: key event -> widget message -> server -> kernel and the
-            reply back (websocket, JSON, binary buffer transfer)
+            reply back (websocket, JSON, binary buffer transfer); of it
+  up        key event -> the kernel starts the update (wall clocks of one machine)
+  down      the kernel sends the frame -> the browser receives it
 
 Targets (issue 9): median < 50 ms, p90 < 120 ms.
 """
@@ -34,7 +36,7 @@ MEASURE = """([index, key]) => new Promise((resolve) => {
   const explorer = figure.closest('.suspension-explorer');
   const handle = document.activeElement;
   const old = figure.dataset.frame, oldBackground = figure.dataset.background;
-  const start = performance.now();
+  const start = performance.now(), epoch = performance.timeOrigin + start;
   const timer = setTimeout(() => { observer.disconnect(); resolve(null); }, 5000);
   const observer = new MutationObserver(() => {
     if (figure.dataset.frame === old) return;
@@ -43,7 +45,9 @@ MEASURE = """([index, key]) => new Promise((resolve) => {
     requestAnimationFrame(() => resolve({
       total: performance.now() - start, draw: +figure.dataset.drawMs,
       decode: figure.dataset.background !== oldBackground ? +figure.dataset.decodeMs : 0,
-      kernel: JSON.parse(figure.dataset.timing || '{}')}));
+      kernel: JSON.parse(figure.dataset.timing || '{}'),
+      up: (JSON.parse(figure.dataset.timing || '{}').t_start || 0) * 1e3 - epoch,
+      down: +figure.dataset.received - (JSON.parse(figure.dataset.timing || '{}').t_kernel || 0) * 1e3}));
   });
   observer.observe(figure, {attributes: true, attributeFilter: ['data-frame']});
   handle.dispatchEvent(new KeyboardEvent('keydown', {key, bubbles: true, cancelable: true}));
@@ -90,11 +94,13 @@ def summarize(results) -> dict:
     decode = [r["decode"] for r in results]
     comm = [t - c - rr - d - dd for t, c, rr, d, dd in zip(total, compute, render, draw, decode)]
     kb = [x.get("bytes", 0) / 1024 for x in k]
+    up = [r.get("up", 0) for r in results]
+    down = [r.get("down", 0) for r in results]
     med = statistics.median
     return {"n": len(total), "median": med(total), "p90": pct(total, 0.9),
             "max": max(total), "compute": med(compute), "render": med(render),
             "render_p90": pct(render, 0.9), "draw": med(draw), "decode_p90": pct(decode, 0.9),
-            "comm": med(comm), "kB": med(kb),
+            "comm": med(comm), "up": med(up), "down": med(down), "kB": med(kb),
             "new_background": sum(1 for x in k if x.get("encode_ms", 0) > 0.5) / len(k)}
 
 
@@ -106,7 +112,8 @@ def main(moves="40", pattern="[0-9][0-9]-*"):
             rows[notebook.stem] = measure_lesson(server, browser, notebook, int(moves))
             print(f"  {notebook.stem}: {time.monotonic() - start:.0f} s", file=sys.stderr)
     head = (f"{'lesson':<42}{'n':>4}{'median':>8}{'p90':>7}{'max':>7} | {'compute':>7}"
-            f"{'render':>7}{'(p90)':>6}{'draw':>6}{'decode p90':>11}{'comm':>6}{'kB':>6}"
+            f"{'render':>7}{'(p90)':>6}{'draw':>6}{'decode p90':>11}{'comm':>6}{'up':>6}{'down':>6}"
+            f"{'kB':>6}"
             f"{'new bg':>7}")
     print("end-to-end latency [ms], key press to new frame painted (JupyterLab + Chromium, "
           "device pixel ratio 2); split: medians")
@@ -114,7 +121,8 @@ def main(moves="40", pattern="[0-9][0-9]-*"):
     for name, r in rows.items():
         print(f"{name:<42}{r['n']:>4}{r['median']:>8.1f}{r['p90']:>7.1f}{r['max']:>7.0f} | "
               f"{r['compute']:>7.1f}{r['render']:>7.1f}{r['render_p90']:>6.0f}{r['draw']:>6.1f}"
-              f"{r['decode_p90']:>11.1f}{r['comm']:>6.1f}{r['kB']:>6.0f}"
+              f"{r['decode_p90']:>11.1f}{r['comm']:>6.1f}{r['up']:>6.1f}{r['down']:>6.1f}"
+              f"{r['kB']:>6.0f}"
               f"{100 * r['new_background']:>6.0f}%")
     ok = all(r["median"] < 50 and r["p90"] < 120 for r in rows.values())
     print("targets (median < 50 ms, p90 < 120 ms):", "met" if ok else "NOT met")

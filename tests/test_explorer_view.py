@@ -93,14 +93,21 @@ def test_serialize_gives_figure_pixels_from_the_top_left():
     assert (shapes[1]["x"], shapes[1]["y"]) == pytest.approx((200, 100))
 
 
-def test_static_renderers_get_a_captioned_start_picture():
+def test_static_renderers_get_a_captioned_start_picture(monkeypatch):
+    import suspension.explorers._base as base
+    shown = []
+    monkeypatch.setattr(base, "display", lambda data, metadata, raw: shown.append((data,
+                                                                                  metadata)))
     e = OscillatorExplorer()
-    data, metadata = e._repr_mimebundle_()
-    assert "application/vnd.jupyter.widget-view+json" in data
-    png = base64.b64decode(data["image/png"])
+    e._ipython_display_()
+    (widget, _), (picture, metadata) = shown  # two outputs: the widget, then the picture
+    assert "application/vnd.jupyter.widget-view+json" in widget
+    assert "image/png" not in widget  # shown once, as its own output
+    assert "application/vnd.jupyter.widget-view+json" not in picture
+    png = base64.b64decode(picture["image/png"])
     assert png[:8] == b"\x89PNG\r\n\x1a\n"
     assert metadata["image/png"]["width"] == e.view.width
-    assert "running kernel" in data["text/plain"] and "running kernel" in STATIC_CAPTION
+    assert "running kernel" in picture["text/plain"] and "running kernel" in STATIC_CAPTION
 
 
 def test_background_is_twice_the_displayed_size_and_sent_only_when_it_changes():
@@ -111,3 +118,16 @@ def test_background_is_twice_the_displayed_size_and_sent_only_when_it_changes():
     assert e.view.background_id == first
     e.controls["x0"].value = -0.1   # larger response: new limits, new background
     assert e.view.background_id == first + 1
+
+
+def test_road_class_change_reuses_a_static_layer_drawn_in_advance():
+    e = RoughRoadExplorer()
+    assert sorted(e._layers) == list("ABCDE")
+    first = e.view.background_id
+    e.controls["road_class"].value = "E"
+    assert e.view.background_id == first + 1          # the class's own axes ...
+    assert e.view.timing["draw_ms"] < 20.0            # ... without drawing them again
+    low = e.ax_road.get_ylim()
+    e.controls["road_class"].value = "A"
+    assert e.ax_road.get_ylim()[1] < low[1] / 4       # class A: a smaller road
+    assert e.png()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -26,7 +26,7 @@ from PIL import Image, ImageChops
 
 from .conftest import ARTIFACTS
 
-POLL = 0.25                   # s
+POLL = 0.05                   # s
 IMAGE_TIMEOUT = 30.0          # s, one explorer update, including the PNG's round trip
 IMAGE_GRACE = 2.0             # s, for the PNG to arrive after the kernel went idle
 MIN_VISIBLE_FRACTION = 5e-4   # of pixels, in a control's largest change: visible
@@ -122,6 +122,7 @@ class ExplorerDriver:
     explorer: object    # locator of the explorer's VBox
     read: tuple = None
     notes: list = field(default_factory=list)  # controls visible only in another state
+    helped: list = field(default_factory=list)  # (control, option) that made one visible
 
     def __post_init__(self):
         self.image = self.explorer.locator(".suspension-figure")
@@ -244,9 +245,17 @@ class ExplorerDriver:
 
     def exercise(self, control, others) -> None:
         """Move ``control`` and back; if its plot never changes visibly, try again
-        in other states: each of ``others`` moved (and set back) in turn."""
+        in other states: each of ``others`` moved (and set back) in turn.
+
+        A control disabled in the start state (unused by the chosen road) is not
+        moved there; and the state that made an earlier control show is tried
+        first (the rear parameters of the half car all need a road that reaches
+        the rear wheel), which saves most retries without skipping any state."""
         name = control_name(control)
-        for other, option in [(None, None), *self.variations(others)]:
+        start_state = [] if is_disabled(control) else [(None, None)]
+        tried = sorted(self.variations(others),
+                       key=lambda v: (control_name(v[0]), v[1]) not in self.helped)
+        for other, option in [*start_state, *tried]:
             if other is not None:
                 other_start = state(other)
                 self.nudge(other, option)
@@ -258,6 +267,7 @@ class ExplorerDriver:
                 self.set_to(other, *other_start)
                 if visible:
                     self.notes.append(f"{name} shows only with {moved}")
+                    self.helped.append((control_name(other), option))
             if visible:
                 return
         pytest.fail(f"moving {name} never changes the plot visibly (by more than "
@@ -314,3 +324,15 @@ def truncated_labels(explorer) -> list[str]:
         ".suspension-readout input, .suspension-control select')]"
         ".filter(x => x.scrollWidth > x.clientWidth + 1)"
         ".map(x => x.value || x.innerText)")
+
+
+def static_picture(explorer) -> dict:
+    """The explorer's output and the image output after it (its start picture for
+    renderers without a kernel): is the explorer marked live, is the picture hidden?"""
+    return explorer.evaluate(
+        "e => { const child = e.closest('.jp-OutputArea-child');"
+        " const next = child && child.nextElementSibling;"
+        " const out = next && next.querySelector(':scope > .jp-OutputArea-output');"
+        " return {live: !!child && child.classList.contains('suspension-live'),"
+        " picture: !!out && out.dataset.mimeType === 'image/png',"
+        " hidden: !!next && getComputedStyle(next).display === 'none'}; }")

@@ -35,8 +35,8 @@ import time
 
 import pytest
 
-from ._driver import (IMAGE_TIMEOUT, SHARPNESS, ExplorerDriver, sharpness, truncated_labels,
-                      wait_for)
+from ._driver import (IMAGE_TIMEOUT, SHARPNESS, ExplorerDriver, sharpness, static_picture,
+                      truncated_labels, wait_for)
 from .conftest import NOTEBOOK_DIR, lesson_notebooks
 
 pytestmark = pytest.mark.browser
@@ -145,6 +145,11 @@ def test_lesson_in_browser(notebook, lab_page, lab_server, record_timing):
             f"{notebook.name}: plot not sharp at device pixel ratio 2: {sharp}")
         assert not truncated_labels(explorer), (
             f"{notebook.name}: truncated control labels: {truncated_labels(explorer)}")
+        # The start picture for static renderers follows the explorer as an image
+        # output; live, the explorer hides it (shown once, not twice).
+        picture = static_picture(explorer)
+        assert picture == {"live": True, "picture": True, "hidden": True}, (
+            f"{notebook.name}: the static start picture after the explorer: {picture}")
         moved = driver.exercise_all()
         assert moved, f"{notebook.name}: an explorer without sliders or dropdowns"
         controls, notes = controls + moved, notes + driver.notes

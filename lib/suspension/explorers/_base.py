@@ -15,9 +15,9 @@ through :meth:`Explorer.set_limits` / :meth:`Explorer.autoscale`, which ask for
 a new static layer when the limits really change. Legends and notes that must
 stay readable belong outside the axes or among the moving artists (drawn last).
 
-Displayed, an explorer is its widget; static renderers (nbconvert HTML, GitHub)
-show instead a PNG of the start state, captioned that the controls need a
-running kernel (``_repr_mimebundle_``).
+Displayed, an explorer is two outputs: its widget, and a PNG of the start
+state captioned that the controls need a running kernel, which static renderers
+(nbconvert HTML, GitHub) show and a live JupyterLab hides (``_ipython_display_``).
 """
 
 from __future__ import annotations
@@ -27,6 +27,7 @@ import io
 import time
 
 import ipywidgets as widgets
+from IPython.display import display
 import matplotlib
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -127,6 +128,9 @@ class Explorer:
         self.message.add_class("suspension-status")
         self.notice = widgets.HTML()
         self.notice.add_class("suspension-notice")
+        for control in self.controls.values():
+            # Before the rows' own observers: the new frame leaves before the readout.
+            control.observe(self._on_change, names="value")
         self.rows = {name: self._row(control) for name, control in self.controls.items()}
         self._columns, self._control_width = columns, control_width
         self._dynamic = []
@@ -136,8 +140,6 @@ class Explorer:
         self.timing = {}
         with matplotlib.rc_context(RC):
             self._build()
-        for control in self.controls.values():
-            control.observe(self._on_change, names="value")
         self.update(**self.values())
 
     def _row(self, control) -> Row:
@@ -199,13 +201,18 @@ class Explorer:
         return {name: control.value for name, control in self.controls.items()}
 
     def update(self, **values) -> None:
-        """Recompute and redraw for ``values`` (what one slider move does)."""
+        """Recompute and redraw for ``values`` (what one slider move does).
+
+        The new frame is sent before the status line: the picture is what the
+        student waits for, and each message delays the ones behind it.
+        """
+        self._t_start = time.time()
         start = time.perf_counter()
         status = self._draw(**values)
-        self.message.value = status or ""
         computed = time.perf_counter()
         self._compute_ms = 1e3 * (computed - start)
         self._render()
+        self.message.value = status or ""
         self.timing = {"compute_ms": 1e3 * (computed - start),
                        "render_ms": 1e3 * (time.perf_counter() - computed),
                        "background": self._background_changed}
@@ -213,16 +220,11 @@ class Explorer:
     def _render(self) -> None:
         start = time.perf_counter()
         if self._background is None:
-            # The static layer: everything but the dynamic artists (constrained
-            # layout runs again here, so labels follow the tick labels' width).
-            self.canvas.draw()
-            self._background = self.canvas.copy_from_bbox(self.fig.bbox)
-            self._background_changed = True
-            self._after_full_draw()
+            self._draw_static_layer()
         drawn = time.perf_counter()
         background = None
         if self._background_changed:
-            background = png_bytes(self.canvas.buffer_rgba(), self.canvas.get_width_height())
+            background = self._static_png()
             self._background_changed = False
         encoded = time.perf_counter()
         shapes, points = serialize(self._dynamic, self.fig)
@@ -239,8 +241,21 @@ class Explorer:
                            "encode_ms": 1e3 * (encoded - drawn),
                            "serialize_ms": 1e3 * (time.perf_counter() - encoded),
                            "bytes": len(points) + (len(background) if background else 0),
+                           "t_start": getattr(self, "_t_start", 0.0),
                            "t_kernel": time.time()}
         self._png = None
+
+    def _draw_static_layer(self) -> None:
+        """Draw the static layer: everything but the dynamic artists (constrained
+        layout runs again here, so labels follow the tick labels' width)."""
+        self.canvas.draw()
+        self._background = self.canvas.copy_from_bbox(self.fig.bbox)
+        self._background_changed = True
+        self._after_full_draw()
+
+    def _static_png(self) -> bytes:
+        """The static layer just drawn, as PNG bytes for the browser."""
+        return png_bytes(self.canvas.buffer_rgba(), self.canvas.get_width_height())
 
     def png(self) -> bytes:
         """The figure as currently shown (static layer and moving artists), as PNG bytes."""
@@ -290,17 +305,30 @@ class Explorer:
         return whole
 
     def _repr_mimebundle_(self, include=None, exclude=None):
-        """The widget for JupyterLab; a captioned PNG for renderers without a kernel
-        (nbconvert skips a widget view whose state was not saved, GitHub too)."""
-        widget = self.widget
-        data = widget._repr_mimebundle_(include=include, exclude=exclude)
-        if isinstance(data, tuple):
-            data, metadata = data
-        else:
-            metadata = {}
+        """The widget's view (for front ends that ask for a bundle rather than
+        calling :meth:`_ipython_display_`)."""
+        data = self.widget._repr_mimebundle_(include=include, exclude=exclude)
+        data, metadata = data if isinstance(data, tuple) else (data, {})
         data = dict(data)
-        data["image/png"] = base64.b64encode(self.static_png()).decode("ascii")
-        data["text/plain"] = f"{type(self).__name__}: {STATIC_CAPTION}"
-        metadata = dict(metadata or {})
-        metadata["image/png"] = {"width": self.view.width}
-        return data, metadata
+        data["text/plain"] = (f"{type(self).__name__}: an interactive explorer "
+                              "(needs a running kernel)")
+        return data, dict(metadata or {})
+
+    def static_bundle(self) -> tuple[dict, dict]:
+        """The captioned start picture as an image output ``(data, metadata)``."""
+        data = {"image/png": base64.b64encode(self.static_png()).decode("ascii"),
+                "text/plain": f"{type(self).__name__}: {STATIC_CAPTION}"}
+        return data, {"image/png": {"width": self.view.width}}
+
+    def _ipython_display_(self):
+        """Two outputs: the widget, then its captioned start picture as a plain image.
+
+        Renderers without a kernel (nbconvert HTML, GitHub) show the picture: the
+        widget's view is empty there, whether or not its state was saved. Where
+        the widget renders live, its script hides the image output that follows
+        it (figure_view.js), so JupyterLab shows the explorer alone.
+        """
+        data, metadata = self._repr_mimebundle_()
+        display(data, metadata=metadata, raw=True)
+        data, metadata = self.static_bundle()
+        display(data, metadata=metadata, raw=True)

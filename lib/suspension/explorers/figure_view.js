@@ -166,7 +166,30 @@ function draw(ctx, shapes, xy) {
   }
 }
 
+// The explorer's start picture for renderers without a kernel is its own output,
+// right after the widget's (Explorer._ipython_display_). Where the widget renders
+// live, that picture would show twice: mark this output as live, and a style rule
+// hides the image output that follows a live explorer (JupyterLab, Notebook 7).
+const LIVE_STYLE = ".jp-OutputArea-child.suspension-live + .jp-OutputArea-child" +
+  ":has(> .jp-OutputArea-output[data-mime-type='image/png']) { display: none; }";
+
+function markLive(el, tries = 300) {
+  const child = el.closest(".jp-OutputArea-child");
+  if (!child) {  // not attached yet: try again at the next frames (about 5 s)
+    if (tries > 0) requestAnimationFrame(() => markLive(el, tries - 1));
+    return;
+  }
+  if (!document.getElementById("suspension-live-style")) {
+    const style = document.createElement("style");
+    style.id = "suspension-live-style";
+    style.textContent = LIVE_STYLE;
+    document.head.append(style);
+  }
+  child.classList.add("suspension-live");
+}
+
 function render({ model, el }) {
+  markLive(el);
   const box = document.createElement("div");
   box.className = "suspension-figure";
   box.style.position = "relative";
@@ -235,6 +258,7 @@ function render({ model, el }) {
   // axes changed, the background): paint once per frame, after the background
   // has decoded if a new one came with it.
   model.on("change:frame", () => {
+    box.dataset.received = String(performance.timeOrigin + performance.now());
     // A frame that needs a background still decoding is painted when it has loaded.
     if (String(model.get("background_id")) !== box.dataset.background) return;
     paint();

@@ -91,8 +91,38 @@ class RoughRoadExplorer(Explorer):
         }
         self._reference = self._class_a_extremes(range(controls["seed"].min,
                                                        controls["seed"].max + 1))
+        self._class = road_class
+        self._layers = {}  # road class -> (static layer, its PNG, axes positions)
         super().__init__(controls, figsize=(PLOT_WIDTH, 3.7), columns=2,
                          control_width="330px")
+        # The axis limits depend on the road class only: draw the static layer of
+        # every class now (about 0.15 s each), so that a class change in the
+        # browser costs no redraw (it used to take 0.2-0.8 s).
+        start = self.values()
+        for other in CLASSES:
+            if other != road_class:
+                self.update(**(start | {"road_class": other}))
+        self.update(**start)
+
+    def _draw_static_layer(self) -> None:
+        layer = self._layers.get(self._class)
+        if layer is None:
+            super()._draw_static_layer()
+            # Constrained layout placed the axes for this class's tick labels.
+            positions = [(ax.get_position(original=True), ax.get_position(original=False))
+                         for ax in self.fig.axes]
+            self._layers[self._class] = (self._background, self._static_png(), positions)
+            return
+        self._background, _, positions = layer
+        for ax, (original, active) in zip(self.fig.axes, positions):
+            # Private: the public set_position would take the axes out of the layout.
+            ax._set_position(original, which="original")
+            ax._set_position(active, which="active")
+        self._background_changed = True
+
+    def _static_png(self) -> bytes:
+        layer = self._layers.get(self._class)
+        return layer[1] if layer is not None else super()._static_png()
 
     def _class_a_extremes(self, seeds) -> dict:
         """Largest class A values over the controls' ranges, to fix the axes per class.
@@ -146,6 +176,7 @@ class RoughRoadExplorer(Explorer):
         self.ax_road, self.ax_acc, self.ax_psd = ax_road, ax_acc, ax_psd
 
     def _draw(self, road_class, speed, seed, damping) -> str:
+        self._class = road_class
         car = self.car.replace(Cdf=self.car.Cdf * damping, Cdr=self.car.Cdr * damping)
         base, scale = _scaled(road_class, int(seed))
         # The ride: exact linear response over the window, front and rear on one road.
