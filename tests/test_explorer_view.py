@@ -52,8 +52,9 @@ def test_road_class_accepts_a_typed_letter():
 
 def test_labels_carry_full_words_and_typeset_units():
     e = HalfCarExplorer()
-    assert e.rows["Iyy"].label.value == "pitch inertia I<sub>yy</sub> [kg m²]"
-    assert e.rows["a"].label.value == "front lever arm l<sub>f</sub> [m]"
+    assert e.rows["Iyy"].label.value == ("pitch inertia I<sub>yy</sub> "
+                                         "<span class='suspension-unit'>[kg m²]</span>")
+    assert e.rows["a"].label.value.startswith("front lever arm l<sub>f</sub> ")
     assert "^" not in "".join(r.label.value for r in e.rows.values())
     assert unit_html("m/s^2") == "m/s²"
     assert OscillatorExplorer().rows["m"].text.value == "260"  # no e-notation

@@ -318,12 +318,20 @@ def sharpness(explorer) -> dict:
 
 
 def truncated_labels(explorer) -> list[str]:
-    """Texts of labels, value boxes and dropdowns cut short (scrollWidth > clientWidth)."""
+    """Texts of labels, value boxes and dropdowns cut short (scrollWidth > clientWidth;
+    a dropdown's scrollWidth ignores its text: its chosen option's text is measured
+    against the box less its padding and arrow)."""
     return explorer.evaluate(
-        "e => [...e.querySelectorAll('.suspension-label .widget-html-content, "
+        "e => { const ctx = document.createElement('canvas').getContext('2d');"
+        " const cut = (x) => { if (x.tagName !== 'SELECT')"
+        "   return x.scrollWidth > x.clientWidth + 1;"
+        "  const s = getComputedStyle(x); ctx.font = s.font;"
+        "  const room = x.clientWidth - parseFloat(s.paddingLeft) - parseFloat(s.paddingRight);"
+        "  return ctx.measureText(x.options[x.selectedIndex].text).width > room; };"
+        " return [...e.querySelectorAll('.suspension-label .widget-html-content, "
         ".suspension-readout input, .suspension-control select')]"
-        ".filter(x => x.scrollWidth > x.clientWidth + 1)"
-        ".map(x => x.value || x.innerText)")
+        ".filter(cut).map(x => x.tagName === 'SELECT' ? x.options[x.selectedIndex].text"
+        " : (x.value || x.innerText)); }")
 
 
 def static_picture(explorer) -> dict:

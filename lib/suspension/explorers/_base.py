@@ -43,10 +43,14 @@ __all__ = ["Explorer", "slider", "nice_limits", "parse_number", "unit_html", "st
 # Compact rows, so that an explorer with its controls and plots fits the ~600 px
 # of notebook area a 1280x720 laptop screen leaves under JupyterLab's bars.
 CSS = """<style>
-.suspension-explorer .suspension-control { height: 26px; margin: 0; }
-.suspension-explorer .suspension-label { line-height: 1.1; font-size: 12px; margin: 0 4px 0 0; }
+.suspension-explorer .suspension-control { min-height: 26px; height: auto; margin: 0; }
+.suspension-explorer .suspension-label { line-height: 1.05; font-size: 12px; margin: 0 4px 0 0;
+  height: auto; }
+.suspension-explorer .suspension-label sub { line-height: 0; }
 .suspension-explorer .suspension-label .widget-html-content { white-space: normal;
-  line-height: 1.1; height: auto; }
+  line-height: 1.05; height: auto; }
+.suspension-explorer .suspension-unit { white-space: nowrap; }
+.suspension-explorer .suspension-wide { grid-column: span 2; }
 .suspension-explorer .widget-text input { height: 22px; font-size: 12px; padding: 0 4px; }
 .suspension-explorer .widget-text, .suspension-explorer .widget-slider,
 .suspension-explorer .widget-dropdown { height: 24px; margin: 1px 2px; }

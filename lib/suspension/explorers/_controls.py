@@ -75,10 +75,12 @@ class Row:
         self.control, self.fmt, self.notice = control, fmt, notice
         self.name = label
         self.unit = unit
-        text = f"{label} [{unit_html(unit)}]" if unit and unit != "-" else (
-            f"{label} [–]" if unit == "-" else label)
-        self.label = widgets.HTML(value=text, layout=widgets.Layout(width="96px",
-                                                                  min_width="96px"))
+        # The unit never wraps inside itself (wrap the wording, not the unit).
+        unit_text = "–" if unit == "-" else unit_html(unit)
+        text = (f"{label} <span class='suspension-unit'>[{unit_text}]</span>" if unit
+                else label)
+        self.label = widgets.HTML(value=text, layout=widgets.Layout(width="118px",
+                                                                  min_width="118px"))
         self.label.add_class("suspension-label")
         if isinstance(control, widgets.Dropdown):
             # A choice needs no typed value; it takes the width of two columns.
@@ -87,16 +89,19 @@ class Row:
             items, span = [self.label, control], "span 2"
         else:
             self.text = widgets.Text(value=self.format(control.value), continuous_update=False,
-                                     layout=widgets.Layout(width="62px", min_width="62px"))
+                                     layout=widgets.Layout(width="56px", min_width="56px"))
             self.text.add_class("suspension-readout")
             self._showing = self.text.value
             self.text.observe(self._typed, names="value")
             control.observe(self._moved, names="value")
             items, span = [self.label, control, self.text], None
         self.box = widgets.HBox(items, layout=widgets.Layout(align_items="center",
-                                                             width="100%", margin="0",
-                                                             grid_column=span))
+                                                             width="100%", margin="0"))
         self.box.add_class("suspension-control")
+        if span:
+            # Two grid columns, by the explorer's style sheet (a Layout's grid_column
+            # does not reach the page here).
+            self.box.add_class("suspension-wide")
         self.widget = self.box
 
     # -- value <-> text --------------------------------------------------------

@@ -69,11 +69,11 @@ class InertiaExplorer(Explorer):
         ax.set_title("Two point masses, and the dumbbell of equal inertia")
         ax.set_xlabel("position along the body, front to the right [m]")
         ax.set_yticks([])  # the two rows are a sketch: no vertical scale
-        ax.set_xlim(-3.3, 3.3)
+        ax.set_xlim(-3.65, 3.65)  # the largest dumbbell (r_g = 3.06 m, M = 2000 kg) fits
         ax.set_ylim(-1.45, 1.55)
         ax.axvline(0.0, color="0.75", lw=0.8, zorder=0)
-        ax.text(-3.2, _Y_BODY + 0.3, "body model", fontsize=9, color="0.3")
-        ax.text(-3.2, _Y_DUMBBELL + 0.3, r"same $M$ and $I_{yy}$", fontsize=9, color="0.3")
+        ax.text(-3.55, _Y_BODY + 0.3, "body model", fontsize=9, color="0.3")
+        ax.text(-3.55, _Y_DUMBBELL + 0.3, r"same $M$ and $I_{yy}$", fontsize=9, color="0.3")
         self._beam = keep(ax.plot([], [], color="0.35", lw=3, solid_capstyle="round")[0])
         # One artist per lump: each marker gets its own size.
         self._masses = [keep(ax.plot([], [], "o", color="tab:blue", alpha=0.85, ls="none",
@@ -93,7 +93,7 @@ class InertiaExplorer(Explorer):
         self._mass_labels = [keep(ax.text(0, 0, "", ha="center", va="top", fontsize=9))
                              for _ in range(2)]
         # At the bottom, below the dumbbell: clear of the push F at any l1.
-        self._summary = keep(ax.text(-3.2, -1.4, "", ha="left", va="bottom", fontsize=8.5))
+        self._summary = keep(ax.text(-3.55, -1.4, "", ha="left", va="bottom", fontsize=8.5))
         # Below the axes: the lumps and the dumbbell never cover it.
         ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), fontsize=8, ncols=2,
                   frameon=False, handletextpad=0.3, columnspacing=0.8, markerscale=0.6)
@@ -165,5 +165,6 @@ class InertiaExplorer(Explorer):
             f"r<sub>g</sub> = {k:.3f} m (two masses: &radic;(l<sub>f</sub> l<sub>r</sub>) = "
             f"{k_two_mass:.3f} m)",
             f"DI = {di:.2f}",
-            f"F = {self.force:g} N up at the front axle:",
-            f"CG {sign(bounce)}, front axle {sign(a_front)}, rear axle {sign(rear)} m/s\u00b2")
+            f"F = {self.force:g} N up at the front axle",
+            f"accelerations: CG {sign(bounce)}, front axle {sign(a_front)}, "
+            f"rear axle {sign(rear)} m/s\u00b2")

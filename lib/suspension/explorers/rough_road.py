@@ -158,7 +158,7 @@ class RoughRoadExplorer(Explorer):
                                                    "fc": "white", "ec": "#b00020"}))
         ax_road.legend(**_ABOVE, ncols=2)
         self.acc_line, self.acc_w_line = self.dynamic(
-            ax_acc.plot([], [], lw=0.8, color="C1", label=r"body acceleration $\ddot Z_b$")[0],
+            ax_acc.plot([], [], lw=0.8, color="C1", label=r"body $\ddot Z_b$")[0],
             ax_acc.plot([], [], lw=1.2, color="C3", label="$W_k$-weighted")[0])
         ax_acc.axvspan(0.0, SKIP, color="0.92", zorder=0)
         ax_acc.set_xlabel("time $t$ [s]")
