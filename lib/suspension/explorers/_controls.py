@@ -118,8 +118,8 @@ class Row:
 
     def _say(self, note: str, refused: bool = False) -> None:
         if self.notice is not None:
-            colour = "#b00020" if refused else "#555"
-            self.notice.value = (f"<span style='color:{colour}'>{self.name}: {note}</span>"
+            color = "#b00020" if refused else "#555"
+            self.notice.value = (f"<span style='color:{color}'>{self.name}: {note}</span>"
                                  if note else "")
 
     def _typed(self, change) -> None:

@@ -241,7 +241,7 @@ class HalfCarExplorer(Explorer):
                              or new.y1 > inside.y1 for _, new in boxes.values())
             if off_figure or any(box.overlaps(other) for box, _ in boxes.values()
                                  for other in others):
-                # New tick labels would reach into a neighbour or off the figure:
+                # New tick labels would reach into a neighbor or off the figure:
                 # redraw everything, with a new layout.
                 self._background = None
                 self.full_redraws += 1
