@@ -262,7 +262,7 @@ def test_explorer_runs_and_plots_at_every_slider_end(explorer, move):
     Mf, Mr = axle_loads(M, l1, l2)
     assert front.get_markersize() ** 2 / rear.get_markersize() ** 2 == pytest.approx(Mf / Mr,
                                                                                    rel=1e-12)
-    assert f"Iyy = {DI * M * l1 * l2:.1f}" in explorer.message.value
+    assert f"I<sub>yy</sub> = {DI * M * l1 * l2:.1f}" in explorer.message.value
     assert "nan" not in explorer.message.value.lower()
 
 

@@ -417,4 +417,4 @@ def test_explorer_slider_widget_drives_update():
     before = e.image.value
     e.controls["b"].value = 5000.0
     assert e.image.value != before
-    assert "b<sub>crit</sub>" in e.message.value
+    assert "b<sub>cr</sub>" in e.message.value

@@ -33,7 +33,7 @@ import numpy as np
 
 from .. import design, ride, roads
 from ..quarter_car import QuarterCar
-from ._base import Explorer, nice_limits, slider
+from ._base import PLOT_WIDTH, Explorer, nice_limits, slider
 
 __all__ = ["DesignExplorer", "pareto_front"]
 
@@ -101,14 +101,17 @@ class DesignExplorer(Explorer):
         style = {"description_width": "8em"}
         layout = widgets.Layout(width="26em")
         controls = {
-            "f_n": slider("body f_n", "Hz", F_GRID[0], F_GRID[-1], 0.005, round(f0, 3), fmt=".3f"),
-            "zeta": slider("body zeta", "-", Z_GRID[0], Z_GRID[-1], 0.005, round(z0, 3), fmt=".3f"),
+            "f_n": slider("f_n", "Hz", F_GRID[0], F_GRID[-1], 0.005, round(f0, 3), fmt=".3f",
+                          label="body natural frequency f<sub>n</sub>"),
+            "zeta": slider("zeta", "-", Z_GRID[0], Z_GRID[-1], 0.005, round(z0, 3), fmt=".3f",
+                           label="body damping ratio &zeta;"),
             "road_class": widgets.SelectionSlider(options=CLASSES, value=road_class,
                                                   description="road class", style=style,
                                                   layout=layout),
             "speed": slider("speed", "m/s", 10.0, 40.0, 1.0, speed, fmt=".0f"),
         }
-        super().__init__(controls, figsize=(11.0, 6.4))
+        # Four small panels in the width every explorer has (a 1280 px laptop screen).
+        super().__init__(controls, figsize=(PLOT_WIDTH, 4.6))
 
     def _scale(self, road_class, speed) -> float:
         """Factor on every RMS figure against class A at 10 m/s."""

@@ -161,7 +161,7 @@ class InertiaExplorer(Explorer):
         sign = lambda v: f"{v:+.3f}".replace("-", "&minus;")  # noqa: E731
         return status_items(
             f"M<sub>f</sub> = {Mf:.1f} kg, M<sub>r</sub> = {Mr:.1f} kg",
-            f"Iyy = {Iyy:.1f} kg m\u00b2 (two-mass model: {I_two_mass:.1f} kg m\u00b2)",
+            f"I<sub>yy</sub> = {Iyy:.1f} kg m\u00b2 (two-mass model: {I_two_mass:.1f} kg m\u00b2)",
             f"r<sub>g</sub> = {k:.3f} m (two masses: &radic;(l<sub>f</sub> l<sub>r</sub>) = "
             f"{k_two_mass:.3f} m)",
             f"DI = {di:.2f}",

@@ -104,7 +104,7 @@ class OscillatorExplorer(Explorer):
         items = [f"<b>{osc.regime}</b>: &zeta; = {osc.zeta:.3f}",
                  f"&omega;<sub>n</sub> = {osc.wn:.2f} rad/s ({osc.wn / (2 * math.pi):.2f} Hz)",
                  f"&omega;<sub>d</sub> = {osc.wd:.2f} rad/s",
-                 f"b<sub>crit</sub> = {osc.critical_damping:.0f} N s/m"]
+                 f"b<sub>cr</sub> = {osc.critical_damping:.0f} N s/m"]
         if osc.regime == "underdamped":
             items.append(f"log decrement &delta; = {osc.log_decrement:.3f}")
         s1, s2 = characteristic_roots(osc)
