@@ -111,6 +111,10 @@ def test_ride_figures_match_the_frequency_domain_integral(model, speed):
                                    ride.rms_from_psd(F, seat["seat_deflection"]), rtol=1e-3)
         np.testing.assert_allclose(fig["static_sag"], (model.Ms + model.Mse) * GRAVITY / model.Ks,
                                    rtol=1e-12)
+    if isinstance(model, HalfCar):
+        # The sag per axle is the load the spring carries over its stiffness.
+        np.testing.assert_allclose(fig["static_sag"], [m_f * GRAVITY / model.Ksf,
+                                                       m_r * GRAVITY / model.Ksr], rtol=1e-12)
 
 
 def test_stationary_covariance_with_a_delayed_input_equals_scipy_and_is_symmetric():

@@ -497,15 +497,6 @@ def _weighted_variances(Ac, Bc, rows, W, delay):
     return var
 
 
-def _static_loads(cls, batch):
-    """Static load on each tire [N], from the masses the tire carries."""
-    if cls is HalfCar:
-        front, rear = HalfCar.corner_masses(batch)
-        return [(front + batch.Muf) * GRAVITY, (rear + batch.Mur) * GRAVITY]
-    masses = batch.Ms + batch.Mu + (batch.Mse if cls is SeatQuarterCar else 0.0)
-    return [masses * GRAVITY]
-
-
 def _batch_figures(cls, params: dict, N: int, W: float, speed: float) -> dict:
     """Figures of N designs of model class ``cls`` (parameters as arrays of shape (N,))."""
     if cls is QuarterCar and np.any(params["bu"] != 0.0):
@@ -538,10 +529,13 @@ def _batch_figures(cls, params: dict, N: int, W: float, speed: float) -> dict:
     delay = (batch.a + batch.b)[:, 0] / speed if cls is HalfCar else None
     var = _weighted_variances(Ac, Bc, rows, W, delay)
     rms = np.sqrt(np.clip(var, 0.0, None))
-    loads = _static_loads(cls, batch)
     wheels = len(tires)
-    q_static = np.linalg.solve(K, G * GRAVITY)[..., 0]           # from the unloaded springs
-    sag = -np.einsum("nki,ni->nk", Cq[:, 1 + wheels:1 + 2 * wheels, :], q_static)
+    # Static equilibrium K q = G g (from the unloaded springs): the model's own tire
+    # forces there are the static wheel loads, its suspension deflections the sag.
+    q_static = np.linalg.solve(K, G * GRAVITY)[..., 0]
+    static = np.einsum("nki,ni->nk", Cq, q_static)
+    loads = [static[:, 1 + i, None] for i in range(wheels)]
+    sag = -static[:, 1 + wheels:1 + 2 * wheels]
     out = {"a_w": rms[:, -1], "a_rms": rms[:, 0],
            "tire_load": np.stack([rms[:, 1 + i] / loads[i][:, 0] for i in range(wheels)], -1),
            "travel_rms": rms[:, 1 + wheels:1 + 2 * wheels], "static_sag": sag}

@@ -57,10 +57,11 @@ def png_bytes(rgba: memoryview, size: tuple[int, int]) -> bytes:
     return buffer.getvalue()
 
 
-def _color(color, alpha=None) -> str | None:
+def _color(color) -> str | None:
+    """``#rrggbbaa`` of a matplotlib color, None for no color."""
     if color is None or (isinstance(color, str) and color.lower() == "none"):
         return None
-    return to_hex(color, keep_alpha=True) if alpha is None else to_hex(color, keep_alpha=True)
+    return to_hex(color, keep_alpha=True)
 
 
 def _clip(artist, height: float):
