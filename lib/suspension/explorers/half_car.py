@@ -30,7 +30,7 @@ from matplotlib.transforms import Bbox, IdentityTransform
 
 from .. import roads
 from .._model import check_value
-from ..half_car import GRAVITY, HalfCar
+from ..half_car import HalfCar
 from ._base import PLOT_WIDTH, Explorer, nice_limits, slider, status_items
 
 __all__ = ["HalfCarExplorer", "ROADS", "make_road"]
@@ -175,9 +175,9 @@ class HalfCarExplorer(Explorer):
         t = res.t[k]
         mm = {name: 1e3 * res[name][k] for name in ("Zb", "Zsf", "Zsr", "Zuf", "Zur", "Hf", "Hr")}
         theta = np.degrees(res["theta"][k])
-        Mf, Mr = car.corner_masses()
-        ratio_f = res["tire_force_front"][k] / ((Mf + car.Muf) * GRAVITY)
-        ratio_r = res["tire_force_rear"][k] / ((Mr + car.Mur) * GRAVITY)
+        static = car.static_equilibrium()  # the static wheel loads, from K q = G g
+        ratio_f = res["tire_force_front"][k] / static["tire_force_front"]
+        ratio_r = res["tire_force_rear"][k] / static["tire_force_rear"]
         for line, y in ((self.l_zb, mm["Zb"]), (self.l_zsf, mm["Zsf"]), (self.l_zsr, mm["Zsr"]),
                         (self.l_theta, theta), (self.l_zuf, mm["Zuf"]), (self.l_zur, mm["Zur"]),
                         (self.l_hf, mm["Hf"]), (self.l_hr, mm["Hr"]),

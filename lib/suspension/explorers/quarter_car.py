@@ -15,12 +15,12 @@ from __future__ import annotations
 import numpy as np
 
 from .. import roads
+from ..half_car import GRAVITY
 from ..quarter_car import QuarterCar
 from ._base import PLOT_WIDTH, Explorer, slider, status_items
 
 __all__ = ["QuarterCarExplorer"]
 
-G = 9.81  # m/s^2, for the static wheel load in the status line
 # A legend above its axes, under the title (no moving curve reaches it).
 _ABOVE = {"loc": "lower left", "bbox_to_anchor": (0.0, 1.0), "frameon": False,
           "borderaxespad": 0.1, "handlelength": 1.2, "columnspacing": 0.8,
@@ -123,7 +123,7 @@ class QuarterCarExplorer(Explorer):
         for mark, mode in zip(self.mode_marks, modes):
             mark.set_xdata([mode.natural_frequency] * 2)
 
-        static_load = (Ms + Mu) * G
+        static_load = (Ms + Mu) * GRAVITY  # the tire carries body and wheel
         peak_tire = float(np.max(np.abs(res["tire_force"])))
         body, wheel = modes
         # Pole frequency and damping ratio: the pair lesson 01's formulas apply to.

@@ -29,7 +29,7 @@ import ipywidgets as widgets
 import numpy as np
 
 from .. import ride, roads
-from ..half_car import GRAVITY, HalfCar
+from ..half_car import HalfCar
 from ._base import PLOT_WIDTH, Explorer, nice_limits, slider, status_items
 
 __all__ = ["RoughRoadExplorer", "CLASSES"]
@@ -79,8 +79,9 @@ class RoughRoadExplorer(Explorer):
     def __init__(self, car: HalfCar | None = None, road_class: str = "C",
                  speed: float = 20.0, seed: int = 0, damping: float = 1.0):
         self.car = HalfCar.seed() if car is None else car
-        self.static_front = (self.car.Mb * self.car.b / self.car.wheelbase + self.car.Muf) * GRAVITY
-        self.static_rear = (self.car.Mb * self.car.a / self.car.wheelbase + self.car.Mur) * GRAVITY
+        static = self.car.static_equilibrium()  # the static wheel loads, from K q = G g
+        self.static_front = static["tire_force_front"]
+        self.static_rear = static["tire_force_rear"]
         controls = {
             "road_class": widgets.SelectionSlider(options=CLASSES, value=road_class,
                                                   description="ISO 8608 road class"),
