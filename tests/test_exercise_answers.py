@@ -112,6 +112,12 @@ def leaks(cells, checks):
 def test_no_exercise_answer_appears_before_its_exercise(path):
     lesson = executed(path)
     cells = lesson.notebook["cells"]
+    # The run allows errors (so that a failing worked solution is reported by its
+    # own test); an error in the lesson's own cells must still fail here.
+    broken = [(i, o.get("ename"), o.get("evalue")) for i, c in enumerate(cells)
+              if c["cell_type"] == "code" and not is_inserted(c)
+              for o in c.get("outputs", []) if o.get("output_type") == "error"]
+    assert not broken, f"{path.name}: cells that raised: {broken}"
     assert len(lesson.checks) >= 3, "a lesson has at least three self-checks"
     found = leaks(cells, lesson.checks)
     assert not found, f"{path.name}: answers shown before their exercise:\n" + "\n".join(
