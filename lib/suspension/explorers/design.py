@@ -134,8 +134,9 @@ class DesignExplorer(Explorer):
                                                    label="3$\\sigma$ travel = clearance")[0])
         f0, z0 = self.reference
         ax_map.plot([f0], [z0], "s", color="k", ms=6, label="reference car")
+        # Not clipped: at the map's corner (both sliders at an end) the dot stays whole.
         self.map_mark = self.dynamic(ax_map.plot([], [], "o", color="C3", ms=8,
-                                                 label="your design")[0])
+                                                 label="your design", clip_on=False)[0])
         ax_map.set_xlabel("body natural frequency $f_n$ [Hz]")
         ax_map.set_ylabel("body damping ratio $\\zeta$ [-]")
         ax_map.set_xlim(F_GRID[0], F_GRID[-1])
@@ -155,7 +156,9 @@ class DesignExplorer(Explorer):
         ax_par.set_xlabel("dynamic tire load / reference [-]")
         ax_par.set_ylabel("$a_w$ / reference [-]")
         ax_par.set_title("Comfort against road holding", fontsize=10)
-        ax_par.legend(loc="upper right", fontsize=7)
+        # Upper left: no design of the map has a tire load below the reference's
+        # (all lie right of it), so no moving front or dot reaches the legend.
+        ax_par.legend(loc="upper left", fontsize=7, framealpha=0.9)
 
         self.bump_ref = self.dynamic(ax_bump.plot([], [], color="k", lw=1.0,
                                                   label="reference car")[0])
@@ -166,7 +169,6 @@ class DesignExplorer(Explorer):
         ax_bump.set_xlabel("time t [s]")
         ax_bump.set_ylabel("body acceleration [m/s$^2$]")
         ax_bump.set_title("Bump 50 mm high, 1 m long, at this speed", fontsize=10)
-        ax_bump.legend(loc="upper right", fontsize=7)
 
         self.road_ref = self.dynamic(ax_road.plot([], [], color="k", lw=0.8,
                                                   label="reference car")[0])
@@ -177,7 +179,9 @@ class DesignExplorer(Explorer):
         ax_road.set_xlabel("time after start-up t [s]")
         ax_road.set_ylabel("$W_k$-weighted acc. / reference $a_w$ [-]")
         ax_road.set_title("Random road of this class and speed", fontsize=10)
-        ax_road.legend(loc="upper right", fontsize=7)
+        # One legend for both time panels (the same two cars), below them.
+        fig.legend(handles=[self.bump_ref, self.bump_line], loc="outside lower center",
+                   ncols=2, fontsize=7, frameon=False)
         self.ax_bump, self.ax_road = ax_bump, ax_road
 
     def _reference_at(self, road_class: str, speed: float):
