@@ -11,8 +11,10 @@
    median under 50 ms.
 4. The exact simulation of a 10 s half-car step at dt = 1 ms (all signals)
    against ``scipy.integrate.solve_ivp`` (RK45, rtol 1e-8) on the same linear
-   problem, in the same process, with where the exact simulation spends its
-   time. Target: 20 times faster.
+   problem with the same signals, in the same process, run after run
+   (medians of 25 each in wall and in CPU time, the per-run ratios, the
+   load average), a new design every run (nothing cached), and where the
+   exact simulation spends its time. Target: 20 times faster.
 
     PYTHONPATH=lib .venv/bin/python benchmarks/bench_08_design.py
 
@@ -24,6 +26,7 @@ from __future__ import annotations
 
 import cProfile
 import io
+import os
 import pstats
 import statistics
 import time
@@ -32,9 +35,13 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from common import time_updates
+import suspension
 from suspension import HalfCar, QuarterCar, design, ride, roads
 from suspension.explorers.design import DesignExplorer
 from suspension.half_car import GRAVITY
+
+suspension.limit_blas_threads()  # as each lesson's first cell does, for every part of this benchmark
+from suspension.results import SimulationResult
 
 F_RMS = np.geomspace(0.05, 400.0, 1000)   # lesson 07's frequency grid [Hz]
 
@@ -112,19 +119,28 @@ def explorer_moves(explorer, per_control=6):
 
 
 def step_problem():
-    """The half car on a 50 mm step at 20 m/s for 10 s: exact and RK45, same equations."""
+    """The half car on a 50 mm step at 20 m/s for 10 s: exact and RK45, same equations.
+
+    Both produce the same result: every signal of ``HalfCar.simulate`` (the
+    coordinates with rates and accelerations, the roads, corners and forces).
+    RK45 integrates the same state equations piece by piece between the two
+    steps (it never steps across one), and its states give the signals the
+    way the exact simulation forms them: every signal but the roads as a row of
+    one product ``C_rows x + D_rows (u, u')`` with the model's own matrices
+    (``_signal_plan``).
+    """
     car = HalfCar.seed()
     speed, height, t_end, dt = 20.0, 0.05, 10.0, 1e-3
     front = roads.step(height)
 
-    def exact():
-        return car.simulate(front, speed=speed, t_end=t_end, dt=dt)
+    def exact(model=car):
+        return model.simulate(front, speed=speed, t_end=t_end, dt=dt)
 
     A, B = car.state_space()
     tau = car.wheelbase_delay(speed)
     t = np.linspace(0.0, t_end, int(round(t_end / dt)) + 1)
 
-    def rk45():
+    def rk45_states():
         # The same linear equations (no tire damper: p = q'), piece by piece
         # between the two steps so that the integrator never steps across one.
         def rhs(u):
@@ -138,18 +154,56 @@ def step_problem():
                        t_eval=t[t >= tau])
         return np.hstack([s1.y, s2.y])
 
-    return car, exact, rk45, t
+    plan = car._signal_plan()
+
+    def rk45():
+        x = rk45_states()
+        roads_ = car.roads(front, speed=speed)
+        u = np.array([roads_[name](t) for name in car.inputs])
+        v = np.vstack([u, np.zeros_like(u)])        # the roads and their rates
+        out = plan.C_rows @ x + plan.D_rows[:, :v.shape[0]] @ v
+        signals = {name: out[i] for name, i in plan.rows.items()}
+        signals.update(zip(plan.input_rows, v))
+        return SimulationResult(t, {name: signals[name] for name in plan.names}, plan.units)
+
+    return car, exact, rk45, rk45_states
 
 
-def time_domain():
-    car, exact, rk45, t = step_problem()
-    ref = exact()
-    x = rk45()
-    diff = np.max(np.abs(x[0] - ref["Zb"])) / np.max(np.abs(ref["Zb"]))
-    exact_ms = _median_time(exact, repeats=15) * 1e3
-    rk_ms = _median_time(rk45, repeats=5) * 1e3
-    print(f"{'10 s half-car step, dt 1 ms':<34} exact {exact_ms:6.2f} ms, solve_ivp RK45 rtol 1e-8 "
-          f"{rk_ms:6.1f} ms: {rk_ms / exact_ms:4.1f}x (target 20x); RK45 vs exact Zb {diff:.1e}")
+def time_domain(repeats: int = 25):
+    """Exact against RK45, interleaved run by run: medians of wall and CPU time, the
+    per-run ratios, a new design each run (no cached set-up), and the load."""
+    car, exact, rk45, rk45_states = step_problem()
+    ref, other = exact(), rk45()
+    assert set(ref) == set(other), "both runs must give the same signals"
+    diff = max(float(np.max(np.abs(other[nm] - ref[nm])) / max(np.max(np.abs(ref[nm])), 1e-300))
+               for nm in ("Zb", "theta", "Zuf", "Zur"))
+    load_before = os.getloadavg()[0]
+    exact_s, rk_s, states_s, cold_s = [], [], [], []
+    for i in range(repeats):
+        exact_s.append(_timed(exact))
+        rk_s.append(_timed(rk45))
+        states_s.append(_timed(rk45_states))
+        # A new design: nothing of its set-up (expm, eigenvectors) cached yet.
+        new_car = car.replace(Ksf=car.Ksf * (1.0 + 1e-3 * (i + 1)))
+        cold_s.append(_timed(lambda: exact(new_car)))
+    load = (load_before + os.getloadavg()[0]) / 2
+    print(f"{'10 s half-car step, dt 1 ms':<34} all {len(ref)} signals, {repeats} interleaved runs "
+          f"each, load average {load:.1f} on {os.cpu_count()} cores; RK45 vs exact "
+          f"(Zb, theta, Zuf, Zur) {diff:.1e}")
+    # Wall time, and the process's CPU time: on a loaded machine a 1 ms run that
+    # loses the processor waits a whole time slice, a 20 ms run loses several.
+    for clock, k in (("wall time", 0), ("CPU time ", 1)):
+        e = statistics.median(x[k] for x in exact_s) * 1e3
+        r = statistics.median(x[k] for x in rk_s) * 1e3
+        st = statistics.median(x[k] for x in states_s) * 1e3
+        cold = statistics.median(x[k] for x in cold_s) * 1e3
+        ratios = [b[k] / a[k] for a, b in zip(exact_s, rk_s)]
+        print(f"{'':<36}{clock} medians: exact {e:6.2f} ms, solve_ivp RK45 rtol 1e-8 {r:6.1f} ms "
+              f"(states alone {st:5.1f} ms): {r / e:5.1f}x (per-run ratios: median "
+              f"{statistics.median(ratios):5.1f}x, range {min(ratios):4.1f}-{max(ratios):4.1f}; "
+              f"target 20x); a new design each run {cold:6.2f} ms, {r / cold:5.1f}x")
+    e_ms = statistics.median(x[1] for x in exact_s) * 1e3
+    r_ms = statistics.median(x[1] for x in rk_s) * 1e3
     profile = cProfile.Profile()
     profile.enable()
     for _ in range(20):
@@ -162,14 +216,23 @@ def time_domain():
     for (file, _line, name), (_cc, _nc, tt, ct, _callers) in stats.stats.items():
         key = f"{file.rsplit('/', 1)[-1]}:{name}"
         parts[key] = (tt, ct)
-    groups = {"matrix-exponential states (_lti.propagate)": parts.get("_lti.py:propagate", (0, 0))[1],
-              "  of which the modal recursion (lfilter)": parts.get("_lti.py:run", (0, 0))[1],
-              "signals (_result: corners, forces)": parts.get("_linear.py:_result", (0, 0))[1],
-              "road sampling (sample_road)": parts.get("_linear.py:sample_road", (0, 0))[1]}
-    print(f"{'':<34} where the exact simulation spends its time (profiled, {total / 20 * 1e3:.2f} ms per run):")
+    groups = {"every signal but the roads (_lti.propagate)": parts.get("_lti.py:propagate", (0, 0))[1],
+              "  of which modal states and the product (outputs)": parts.get("_lti.py:outputs", (0, 0))[1],
+              "road sampling (sample_road)": parts.get("_sampling.py:sample_road", (0, 0))[1],
+              "road rates (interval_slopes)": parts.get("_sampling.py:interval_slopes", (0, 0))[1],
+              "result mapping (SimulationResult)": parts.get("results.py:__init__", (0, 0))[1]}
+    print(f"{'':<36}where the exact simulation spends its time (profiled, "
+          f"{total / 20 * 1e3:.2f} ms per run with the profiler's overhead):")
     for name, ct in groups.items():
-        print(f"{'':<36}{name:<46} {ct / 20 * 1e3:6.2f} ms ({100 * ct / total:4.1f} %)")
-    return exact_ms, rk_ms
+        print(f"{'':<38}{name:<46} {ct / 20 * 1e3:6.2f} ms ({100 * ct / total:4.1f} %)")
+    return e_ms, r_ms
+
+
+def _timed(fn) -> tuple[float, float]:
+    """(wall, CPU) seconds of one call."""
+    wall, cpu = time.perf_counter(), time.process_time()
+    fn()
+    return time.perf_counter() - wall, time.process_time() - cpu
 
 
 def main() -> dict:

@@ -5,13 +5,15 @@ the source report (SI units): ``Model.seed()`` gives the report's values,
 ``model.replace(**changes)`` a changed copy, ``model.equations()`` the SymPy
 equations derived from the free-body diagrams.
 
-Importing the package limits BLAS to one thread (see ``_threads``): the
-course's matrices are tiny, and threads made them 20 times slower here.
+Importing the package has no side effect. ``limit_blas_threads()`` runs
+BLAS on one thread, as every lesson does in its first cell: the course's
+matrices are tiny, and threads made them 20 times slower here.
 """
 
-from . import _threads  # noqa: F401  (first, before any matrix work)
-from . import data, design, ride, roads
-from .half_car import GRAVITY, HalfCar
+from ._threads import limit_blas_threads
+from . import data, design, parts, ride, roads
+from .constants import GRAVITY
+from .half_car import HalfCar
 from .inertia import (axle_loads, dynamic_index, initial_axle_accelerations, pitch_inertia,
                       radius_of_gyration, two_mass_inertia_derivation)
 from .oscillator import Oscillator
@@ -28,5 +30,6 @@ __all__ = [
     "pitch_inertia", "radius_of_gyration", "dynamic_index", "axle_loads",
     "initial_axle_accelerations", "two_mass_inertia_derivation",
     "SimulationResult", "FrequencyResponse",
-    "data", "design", "ride", "roads",
+    "data", "design", "parts", "ride", "roads",
+    "limit_blas_threads",
 ]

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
-from typing import Callable, ClassVar, NamedTuple
+from typing import ClassVar, NamedTuple
 
 import numpy as np
 import sympy as sm
@@ -30,6 +30,9 @@ from scipy import linalg, optimize
 
 from ._lti import propagate
 from ._model import Model, check_value
+from ._sampling import (interval_slopes, one_sided_offset, sample_road,  # noqa: F401
+                        separate_breakpoints)
+from .constants import GRAVITY
 from .results import FrequencyResponse, SimulationResult
 
 __all__ = ["Derivation", "LinearModel", "Mode", "extract_matrices", "sample_road"]
@@ -144,24 +147,6 @@ class Mode(NamedTuple):
     eigenvalues: tuple
 
 
-def sample_road(name: str, road: Callable, t: np.ndarray) -> np.ndarray:
-    """Evaluate a road profile ``road(t)`` [m] and check what it returns."""
-    if not callable(road):
-        raise ValueError(f"road {name} must be a function of time t [s] giving "
-                         f"the road height [m], got {road!r}")
-    values = np.asarray(road(t), dtype=float)
-    if values.shape != t.shape:
-        raise ValueError(f"road {name} returned shape {values.shape} for times of shape "
-                         f"{t.shape}; a road profile must be vectorized (use np.full_like "
-                         f"for a constant height)")
-    bad = ~np.isfinite(values)
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0])
-        raise ValueError(f"road {name} returned {values[i]} m at t = {t[i]:g} s; "
-                         f"road heights must be finite")
-    return values
-
-
 class LinearModel(Model):
     """Base of the linear models: matrices, modes, exact simulation, frequency response.
 
@@ -197,13 +182,22 @@ class LinearModel(Model):
         key = "_numeric_cache"
         if key not in self.__dict__:
             fn = _cached_matrices(type(self))[1]
-            p = np.array([getattr(self, name) for name in self.parameter_names()])
+            p = self.parameter_vector()
             n, m = len(self.coordinates), len(self.inputs)
             shapes = [(n, n), (n, n), (n, n), (n, m), (n, m), (n, 1)]
             mats = tuple(np.asarray(X, dtype=float).reshape(shape)
                          for X, shape in zip(fn(p), shapes))
             object.__setattr__(self, key, mats)
         return self.__dict__[key]
+
+    def parameter_vector(self) -> np.ndarray:
+        """Parameter values in the order of the derivation's symbols (SI units).
+
+        Read by name from ``derivation().parameters``, so the order of the
+        dataclass fields does not matter; the lambdified matrices take this.
+        """
+        return np.array([getattr(self, name) for name in _checked_parameters(type(self))],
+                        dtype=float)
 
     def matrices(self):
         """Numeric ``(M, C, K)`` in the order of ``coordinates`` (SI units)."""
@@ -231,7 +225,7 @@ class LinearModel(Model):
         return A, B
 
     # --- statics and stability ------------------------------------------------
-    def static_equilibrium(self, g: float = 9.81) -> dict:
+    def static_equilibrium(self, g: float = GRAVITY) -> dict:
         """Coordinates at rest under the weights, ``{coordinate: value}`` [m, rad].
 
         g  gravitational acceleration [m/s^2]. Measured from the unloaded
@@ -336,47 +330,55 @@ class LinearModel(Model):
         breakpoints  extra times [s] where a road jumps or kinks; they are
                      added to the integration grid so the response stays exact
         """
-        M, C, K, Fu, Fud, G = self._numeric()
-        n = M.shape[0]
-        # Integrate on the output grid plus any corner of the road between samples.
-        # A corner within rounding distance of a sample (0.03 + 0.26 against 0.29)
-        # is that sample: the one-sided values below already resolve it there.
-        dt = float(np.min(np.diff(t))) if t.size > 1 else 1.0
-        snap = 1e-6 * dt
-        extra = [bp for bp in breakpoints
-                 if t[0] < bp < t[-1] and np.min(np.abs(t - bp)) > snap]
+        plan = self._signal_plan()
+        # Integrate on the output grid plus any corner of the road between samples
+        # (a corner within SNAP dt of a sample is that sample, see _sampling).
+        extra = separate_breakpoints(breakpoints, t)
         grid = np.union1d(t, extra) if extra else t
-        # One-sided road values at each grid time represent a jump on a sample
-        # exactly: eps is far below any interval yet above the rounding of t.
-        h_min = np.min(np.diff(grid)) if grid.size > 1 else 1.0
-        eps = max(1e-7 * h_min, 64 * np.spacing(max(abs(float(grid[-1])), 1.0)))
+        # One-sided road values at each grid time represent a jump on a sample exactly.
+        eps = one_sided_offset(grid)
         names = self.inputs
-        u_plus = np.array([sample_road(nm, roads[nm], grid + eps) for nm in names]).reshape(len(names), -1)
-        u_minus = np.array([sample_road(nm, roads[nm], grid - eps) for nm in names]).reshape(len(names), -1)
-        g_row = np.full((1, grid.size), float(gravity))
-        A, B = self.state_space()
-        Minv = linalg.inv(M)
+        m = len(names)
+        u_plus = np.empty((m + 1, grid.size))
+        u_minus = np.empty((m + 1, grid.size))
+        # V: the roads, their rates and gravity at the output times (u, u', g).
+        V = np.empty((2 * m + (1 if gravity else 0), t.size))
+        # Each road is evaluated once, at all the times it is needed.
+        times = np.concatenate([grid + eps, grid - eps, t])
+        for j, name in enumerate(names):
+            values = sample_road(name, roads[name], times)
+            u_plus[j], u_minus[j], V[j] = np.split(values, [grid.size, 2 * grid.size])
+        u_plus[m] = u_minus[m] = float(gravity)
+        if gravity:
+            V[2 * m] = float(gravity)
         # At rest just before t = 0 (q = q' = 0), whatever the road height there.
-        x0 = np.concatenate([np.zeros(n), -Minv @ Fud @ u_minus[:, 0]])
-        x = propagate(A, B, grid, np.vstack([u_plus, g_row]), np.vstack([u_minus, g_row]), x0)
-        if extra:
-            x = x[:, np.isin(grid, t)]
-        u_now = np.array([sample_road(nm, roads[nm], t) for nm in names]).reshape(len(names), -1)
+        x0 = np.concatenate([np.zeros(plan.n), -plan.MinvFud @ u_minus[:m, 0]])
+        at = np.flatnonzero(np.isin(grid, t)) if extra else None   # output samples
         # Road rate on the interval that starts at each output time (first-order hold).
-        u_rate = np.zeros_like(u_now)
-        if t.size > 1 and names:
-            if extra:
-                ur = np.array([sample_road(nm, roads[nm], t + eps) for nm in names])
-                ul = np.array([sample_road(nm, roads[nm], t - eps) for nm in names])
-            else:  # the integration grid is t: the same one-sided samples
-                ur, ul = u_plus, u_minus
-            slope = (ul[:, 1:] - ur[:, :-1]) / np.diff(t)
-            u_rate[:, :-1] = slope
-            u_rate[:, -1] = slope[:, -1]
-        q = x[:n]
-        qd = x[n:] + Minv @ Fud @ u_now
-        qdd = Minv @ (-K @ q - C @ qd + Fu @ u_now + Fud @ u_rate + G[:, 0:1] * gravity)
-        return self._result(t, q, qd, qdd, u_now, u_rate, gravity)
+        V[m:2 * m] = (interval_slopes(u_plus[:m, at], u_minus[:m, at], t) if extra
+                      else interval_slopes(u_plus[:m], u_minus[:m], t))
+        # Every signal (q, q', q'', the model's extra signals) is linear in the
+        # state, the road and gravity: one product of the modal states and the
+        # road with the plan's matrices (see _lti); the roads are rows of V.
+        if plan.rows is None:   # extra signals not linear: from their definitions
+            coords = propagate(plan.A, plan.B, grid, u_plus, u_minus, x0, C=plan.Cx,
+                               D=plan.D[:, :V.shape[0]], v=[V], at=at)
+            n = plan.n
+            return self._result(t, coords[:n], coords[n:2 * n], coords[2 * n:], V[:m],
+                                V[m:2 * m], gravity)
+        used = min(plan.D_columns, V.shape[0])   # the inputs any signal depends on
+        out = propagate(plan.A, plan.B, grid, u_plus, u_minus, x0, C=plan.C_rows,
+                        D=plan.D_rows[:, :used], v=[V[:used]], at=at)
+        signals = {name: out[i] for name, i in plan.rows.items()}
+        signals.update(zip(plan.input_rows, V))
+        return SimulationResult(t, {name: signals[name] for name in plan.names}, plan.units)
+
+    def _signal_plan(self) -> "_SignalPlan":
+        """Matrices giving every signal from the state and the road (cached per model)."""
+        key = "_signal_plan_cache"
+        if key not in self.__dict__:
+            object.__setattr__(self, key, _SignalPlan(self))
+        return self.__dict__[key]
 
     def _result(self, t, q, qd, qdd, u, ud, gravity) -> SimulationResult:
         signals, units = {}, {}
@@ -445,14 +447,147 @@ class LinearModel(Model):
         return FrequencyResponse(t_like, signals, units)
 
 
+class _SignalPlan:
+    """Every simulated signal as a row of ``C_rows x + D_rows (u, u', g)``.
+
+    With the state ``x = (q, p)``: ``q`` is its first half, ``q' = p + M^-1 Fud u``
+    and ``q''`` follows from the equations of motion, so all three are rows of
+    one matrix ``[Cx, D]`` acting on ``(x, u, u', g)``. The model's extra
+    signals are linear in ``(q, q', q'', u, u')`` (``_extra_signals`` says so);
+    their coefficients are read once per model by calling ``_extra_signals``
+    on unit vectors, and checked on a random vector. The exact simulation then
+    forms all signals in one product with the modal states (``_lti.propagate``).
+
+    names, units       every signal of the result, in the result's order
+    rows               ``{name: row of C_rows, D_rows}`` (None: the extra
+                       signals are not linear). Signals with the same
+                       coefficients share a row (body_acceleration is Zs_ddot);
+                       the rows without road terms come first, so that
+                       ``propagate`` adds ``D v`` to the last rows only
+    D_columns          how many of (u, u', g) the signals depend on (the rest
+                       of D's columns are zero, e.g. u' without a tire damper)
+    input_rows         the road names and rates, rows of (u, u') as given
+    """
+
+    def __init__(self, model: "LinearModel"):
+        M, C, K, Fu, Fud, G = model._numeric()
+        n, m = M.shape[0], Fu.shape[1]
+        self.n = n
+        self.A, self.B = model.state_space()
+        Minv = linalg.inv(M)
+        self.MinvFud = Minv @ Fud
+        Cx = np.zeros((3 * n, 2 * n))
+        D = np.zeros((3 * n, 2 * m + 1))    # acting on (u, u', g)
+        Cx[:n, :n] = np.eye(n)
+        Cx[n:2 * n, n:] = np.eye(n)
+        D[n:2 * n, :m] = self.MinvFud
+        # q'' = M^-1 (-K q - C q' + Fu u + Fud u' + G g) with q' = p + M^-1 Fud u.
+        Cx[2 * n:, :n] = -Minv @ K
+        Cx[2 * n:, n:] = -Minv @ C
+        D[2 * n:, :m] = Minv @ (Fu - C @ self.MinvFud)
+        D[2 * n:, m:2 * m] = self.MinvFud
+        D[2 * n:, -1] = Minv @ G[:, 0]
+        self.Cx, self.D = Cx, D
+        self._plan_rows(model, n, m)
+
+    def _plan_rows(self, model, n, m):
+        units = {}
+        coordinate_rows = []   # (name, row of (q, q', q''))
+        for i, name in enumerate(model.coordinates):
+            unit = model._coordinate_unit(name)
+            for k, (suffix, per) in enumerate((("", ""), ("_dot", "/s"), ("_ddot", "/s^2"))):
+                coordinate_rows.append((name + suffix, k * n + i))
+                units[name + suffix] = unit + per
+        self.input_rows = [*model.inputs, *(f"{name}_dot" for name in model.inputs)]
+        for name in model.inputs:
+            units[name], units[f"{name}_dot"] = "m", "m/s"
+        # The signals (q, q', q'', u, u') as S @ (x, u, u', g).
+        width = 3 * n + 2 * m
+        S = np.zeros((width, 2 * n + 2 * m + 1))
+        S[:3 * n, :2 * n], S[:3 * n, 2 * n:] = self.Cx, self.D
+        S[3 * n:, 2 * n:2 * n + 2 * m] = np.eye(2 * m)
+        extra = _extra_coefficients(model, n, m)
+        self.rows = None
+        if extra is not None:
+            rows = np.zeros((len(coordinate_rows) + len(extra), width))
+            for j, (_name, i) in enumerate(coordinate_rows):
+                rows[j, i] = 1.0
+            for j, (name, (coefficients, unit)) in enumerate(extra.items()):
+                rows[len(coordinate_rows) + j] = coefficients
+                units[name] = unit
+            full = rows @ S
+            names = [name for name, _ in coordinate_rows] + list(extra)
+            unique = {}    # coefficients -> row; rows without road terms first
+            with_road = np.any(full[:, 2 * n:] != 0, axis=1)
+            for j in np.argsort(with_road, kind="stable").tolist():
+                unique.setdefault(full[j].tobytes(), j)
+            order = list(unique.values())
+            index = {j: i for i, j in enumerate(order)}
+            self.rows = {name: index[unique[full[j].tobytes()]] for j, name in enumerate(names)}
+            self.C_rows = np.ascontiguousarray(full[order, :2 * n])
+            used = np.flatnonzero(np.any(full[:, 2 * n:] != 0, axis=0))
+            self.D_columns = int(used[-1]) + 1 if used.size else 0
+            self.D_rows = np.ascontiguousarray(full[order, 2 * n:])
+        else:
+            zero = {name: np.zeros(1) for name in model.coordinates}
+            flat = {name: np.zeros(1) for name in model.inputs}
+            for name, (_values, unit) in model._extra_signals(zero, zero, zero,
+                                                              flat, flat).items():
+                units[name] = unit
+        self.units = units
+        self.names = list(units)
+
+
+def _extra_coefficients(model, n, m):
+    """``{name: (coefficients, unit)}`` of the model's extra signals over
+    (q, q', q'', u, u'), or None if they are not linear (checked on a random
+    vector to 1e-12 of the terms' size)."""
+    width = 3 * n + 2 * m
+    unit_vectors = np.eye(width)
+
+    def call(columns):
+        def named(names, offset):
+            return {name: columns[offset + i] for i, name in enumerate(names)}
+        return model._extra_signals(named(model.coordinates, 0), named(model.coordinates, n),
+                                    named(model.coordinates, 2 * n), named(model.inputs, 3 * n),
+                                    named(model.inputs, 3 * n + m))
+
+    probe = call(unit_vectors)
+    coefficients = {name: (np.broadcast_to(np.asarray(values, float), (width,)).copy(), unit)
+                    for name, (values, unit) in probe.items()}
+    s = np.random.default_rng(0).uniform(-1.0, 1.0, (width, 1))
+    for name, (values, _unit) in call(s).items():
+        c = coefficients[name][0]
+        if abs(float(np.asarray(values).ravel()[0]) - c @ s[:, 0]) > 1e-12 * (np.abs(c) @ np.abs(s[:, 0])):
+            return None
+    return coefficients
+
+
 @functools.cache
 def _cached_derivation(cls) -> Derivation:
     return cls._derive()
 
 
 @functools.cache
+def _checked_parameters(cls) -> tuple:
+    """The derivation's parameter names, checked against the model's fields.
+
+    The numeric parameter vector is read by these names (never by field
+    order); a derivation naming a parameter the model lacks, or a field the
+    equations never use, is an error here rather than a silently wrong matrix.
+    """
+    names = tuple(_cached_derivation(cls).parameters)
+    fields = cls.parameter_names()
+    if len(set(names)) != len(names) or set(names) != set(fields):
+        raise ValueError(f"{cls.__name__}: the derivation's parameters {names} are not "
+                         f"the model's fields {fields}")
+    return names
+
+
+@functools.cache
 def _cached_matrices(cls):
     d = _cached_derivation(cls)
+    _checked_parameters(cls)
     mats = extract_matrices(d)
     symbols = list(d.parameters.values())
     if d.gravity is not None and d.gravity in symbols:
