@@ -208,3 +208,40 @@ def test_reused_results_give_the_picture_of_a_fresh_explorer(make, moves):
         assert m1 == m2
         for x, y in zip(d1, d2, strict=True):
             np.testing.assert_array_equal(x, y)
+
+
+def test_updates_from_two_threads_run_one_at_a_time():
+    """JupyterLab hands widget messages to kernel subshells, so two controls' moves
+    may be handled on two threads at once; their updates must not overlap (two
+    draws into one Agg canvas corrupt its memory)."""
+    import threading
+    import time
+
+    e = OscillatorExplorer()
+    inside, overlaps, draw = [0], [], e._draw
+
+    def slow_draw(**values):
+        inside[0] += 1
+        overlaps.append(inside[0])
+        time.sleep(0.02)  # long enough for the other thread to try
+        try:
+            return draw(**values)
+        finally:
+            inside[0] -= 1
+
+    e._draw = slow_draw
+    names = list(e.controls)[:2]
+
+    def move(name):
+        control = e.controls[name]
+        for k in range(4):
+            control.value = control.min + (k + 1) / 5 * (control.max - control.min)
+
+    threads = [threading.Thread(target=move, args=(name,)) for name in names]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert overlaps and max(overlaps) == 1, f"updates overlapped: {overlaps}"
+    # The last update drew the final values of both controls.
+    assert e._drawn == e.values()

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import base64
 import io
+import threading
 import time
 
 import ipywidgets as widgets
@@ -135,6 +136,13 @@ class Explorer:
         self.message.add_class("suspension-status")
         self.notice = widgets.HTML()
         self.notice.add_class("suspension-notice")
+        # JupyterLab 4.4+ sends widget messages to kernel "subshells": the
+        # messages of two controls can be handled on two threads at once, and
+        # two updates drawing into one Agg canvas together corrupt its memory
+        # (the kernel died with "malloc(): ... corrupted"). One update at a
+        # time; reentrant, since an update may set a control (and so call
+        # itself) on the same thread.
+        self._lock = threading.RLock()
         for control in self.controls.values():
             # Before the rows' own observers: the frame carries the new readout, so
             # the row finds its value box already showing it (no message of its own).
@@ -164,7 +172,7 @@ class Explorer:
         if isinstance(control, (widgets.IntSlider, widgets.SelectionSlider, widgets.FloatSlider)):
             control.readout = False
             control.layout = widgets.Layout(width="auto", flex="1 1 8em", min_width="6em")
-        return Row(control, label, unit, fmt, notice=self.notice)
+        return Row(control, label, unit, fmt, notice=self.notice, lock=self._lock)
 
     # --- for subclasses ---------------------------------------------------
     def _build(self) -> None:
@@ -219,8 +227,14 @@ class Explorer:
 
         One message to the browser: the frame, with the status line and the
         value boxes of the controls (each message of its own would cost the
-        browser a few milliseconds more before it paints).
+        browser a few milliseconds more before it paints). Thread-safe: one
+        update at a time (see ``_lock``).
         """
+        with self._lock:
+            self._update(values)
+
+    def _update(self, values: dict) -> None:
+        self._drawn = dict(values)
         self._t_start = time.time()
         start = time.perf_counter()
         status = self._draw(**values)
@@ -277,6 +291,10 @@ class Explorer:
 
     def png(self) -> bytes:
         """The figure as currently shown (static layer and moving artists), as PNG bytes."""
+        with self._lock:  # it draws into the canvas an update draws into
+            return self._current_png()
+
+    def _current_png(self) -> bytes:
         if self._png is None:
             self.canvas.restore_region(self._background)
             for artist in self._dynamic:
@@ -302,7 +320,12 @@ class Explorer:
         return buffer.getvalue()
 
     def _on_change(self, _change) -> None:
-        self.update(**self.values())
+        with self._lock:  # the values read and drawn by one and the same update
+            values = self.values()
+            # Another thread's update, which waited for this one, may find
+            # its change already drawn (values are read when an update starts).
+            if values != self._drawn:
+                self.update(**values)
 
     @property
     def widget(self) -> widgets.Widget:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import re
+import threading
 
 import ipywidgets as widgets
 
@@ -73,8 +74,11 @@ class Row:
     text box showing the value that also takes typed values."""
 
     def __init__(self, control, label: str, unit: str = "", fmt: str = ".3g",
-                 notice: widgets.HTML | None = None):
+                 notice: widgets.HTML | None = None, lock: threading.RLock | None = None):
         self.control, self.fmt, self.notice = control, fmt, notice
+        # The explorer's lock: a typed value runs the explorer's update, which
+        # must not run on two threads at once (see Explorer.update).
+        self._lock = lock if lock is not None else threading.RLock()
         self.name = label
         self.unit = unit
         # The unit never wraps inside itself (wrap the wording, not the unit).
@@ -126,7 +130,8 @@ class Row:
             self.text.value = self._showing
 
     def _moved(self, _change) -> None:
-        self.show_value()
+        with self._lock:
+            self.show_value()
 
     def _say(self, note: str, refused: bool = False) -> None:
         if self.notice is not None:
@@ -135,7 +140,10 @@ class Row:
                                  if note else "")
 
     def _typed(self, change) -> None:
-        text = change["new"]
+        with self._lock:
+            self._apply_typed(change["new"])
+
+    def _apply_typed(self, text: str) -> None:
         if text == self._showing:
             return
         control = self.control
