@@ -17,6 +17,7 @@ import math
 
 import numpy as np
 from matplotlib.ticker import MaxNLocator
+from matplotlib.transforms import offset_copy
 
 from .._model import check_value
 from ..oscillator import Oscillator
@@ -67,9 +68,13 @@ class OscillatorExplorer(Explorer):
         (self.line,) = ax.plot([], [], lw=1.8, color="C0", label="height $z(t)$")
         (self.env_hi,) = ax.plot([], [], "--", lw=1.0, color="C1", label="decay envelope")
         (self.env_lo,) = ax.plot([], [], "--", lw=1.0, color="C1")
-        # Drawn after the curves (a moving artist), so they never hide it.
-        self.label = ax.text(0.985, 0.05, "", transform=ax.transAxes, ha="right", va="bottom",
-                             fontsize=9.5, bbox={"boxstyle": "round", "fc": "white", "ec": "0.8"})
+        # The regime, in the title row between the title and the legend: inside
+        # the axes it covered the troughs of an undamped motion, which fills
+        # the plot. Kept out of the layout (it moves; the title row has room).
+        self.label = ax.text(0.5, 1.0, "", ha="center", va="bottom", fontsize=9.5,
+                             transform=offset_copy(ax.transAxes, fig=self.fig, y=6,
+                                                   units="points"),
+                             clip_on=False, in_layout=False)
         self.dynamic(self.line, self.env_hi, self.env_lo, self.label)
         ax.set_xlim(self.t[0], self.t[-1])
         ax.yaxis.set_major_locator(MaxNLocator(nbins=5, symmetric=True))
