@@ -16,6 +16,7 @@ which labels are cut short (none expected).
 from __future__ import annotations
 
 import json
+import re
 import sys
 import time
 from pathlib import Path
@@ -71,7 +72,9 @@ def main(outdir="/tmp/explorer-shots", pattern="[0-9][0-9]-*"):
                     for width, height in SCREENS:
                         page.set_viewport_size({"width": width, "height": height})
                         settle(page, 0.4)
-                        name = f"{notebook.stem}_{width}x{height}@{ratio}x{tag}_{state}.png"
+                        # An option's label may hold "/" or ":" (units, ratios).
+                        safe = re.sub(r"[^\w.,=+-]+", "-", state).strip("-")
+                        name = f"{notebook.stem}_{width}x{height}@{ratio}x{tag}_{safe}.png"
                         shoot(page, explorer, out / name, ratio)
 
                 for i, explorer in enumerate(page.locator(EXPLORER).all()):

@@ -48,7 +48,14 @@ def test_status_warns_of_flights_stops_and_a_pulling_tire():
     explorer.update(**(explorer.values() | {"speed": 15.0}))
     assert "leaves the road" not in explorer.message.value and explorer.air_note.get_text() == ""
     explorer.update(**(explorer.values() | {"obstacle": "step", "size": 0.2}))
-    assert "bump stop hit (jounce)" in explorer.message.value
+    assert "jounce stop hit" in explorer.message.value
+    # 0.2 m at 60 km/h: two flights (the box counts both, the status line details
+    # the first), and the wheel hanging on the rebound stop in the air.
+    explorer.update(**(explorer.values() | {"obstacle": "hump", "size": 0.2, "speed": 60.0}))
+    assert "leaves the road 2 times" in explorer.message.value
+    assert explorer.air_note.get_text().startswith("wheel in the air 2 times")
+    assert "jounce stop hit" in explorer.message.value
+    assert "rebound stop hit" in explorer.message.value
     linear_tire = next(k for k in explorer.controls["tire"].options if k.startswith("linear"))
     explorer.update(**(explorer.values() | {"tire": linear_tire}))
     assert "pulls the wheel down" in explorer.message.value

@@ -267,7 +267,10 @@ class NonlinearExplorer(Explorer):
             landing = (f"lands {1e3 * first['duration']:.0f} ms later with "
                        f"{first['impact'] / self.static_load:.1f} &times; static load"
                        if first["landing"] is not None else "still in the air at the end")
-            self.air_note.set_text(f"wheel in the air {1e3 * sum(f['duration'] for f in air):.0f} ms")
+            total = f"{1e3 * sum(f['duration'] for f in air):.0f} ms"
+            # The box counts every flight, the status line details the first.
+            self.air_note.set_text(f"wheel in the air {total}" if len(air) == 1 else
+                                   f"wheel in the air {len(air)} times, {total} in all")
             items.append(_WARN(f"the wheel leaves the road {len(air)} time"
                                f"{'s' if len(air) > 1 else ''}") +
                          f": first at t = {first['takeoff']:.3f} s, {landing}")
@@ -277,10 +280,13 @@ class NonlinearExplorer(Explorer):
         if not lift_off and lin_min < 0:
             items.append(_WARN(f"the linear tire pulls the wheel down with {-lin_min / 1e3:.1f} kN")
                          + " (a real one would leave the road)")
-        hit = np.abs(res["bump_stop_force"])
-        if stop is not None and hit.max() > 0:
-            side = "jounce" if res["bump_stop_force"].max() >= -res["bump_stop_force"].min() \
-                else "rebound"
-            peak = (f"{hit.max() / 1e3:.1f} kN" if hit.max() >= 1e3 else f"{hit.max():.0f} N")
-            items.append(_WARN(f"bump stop hit ({side})") + f": peak {peak}")
+        force = res["bump_stop_force"]
+        if stop is not None:
+            # Each stop that was hit, with its peak (a wheel in the air hangs
+            # on the rebound stop while the body's landing hits the jounce stop).
+            peaks = {"jounce": float(force.max()), "rebound": float(-force.min())}
+            for side, peak in peaks.items():
+                if peak > 0:
+                    size = f"{peak / 1e3:.1f} kN" if peak >= 1e3 else f"{peak:.0f} N"
+                    items.append(_WARN(f"{side} stop hit") + f": peak {size}")
         return status_items(*items)
