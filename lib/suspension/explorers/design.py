@@ -144,21 +144,23 @@ class DesignExplorer(Explorer):
         ax_map.set_title("$a_w$ / reference (below the dashed line: travel too large)", fontsize=10)
         ax_map.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=7, framealpha=0.9)
 
-        ax_par.plot(self.rel_tire.ravel(), self.rel_aw.ravel(), ".", color="0.8", ms=2,
-                    label="designs of the map")
+        designs = ax_par.plot(self.rel_tire.ravel(), self.rel_aw.ravel(), ".", color="0.8",
+                              ms=2, label="designs of the map")[0]
         ax_par.plot([1.0], [1.0], "s", color="k", ms=6, label="reference car")
         self.front_line = self.dynamic(ax_par.plot([], [], "-", color="C2", lw=2.0,
                                                    label="Pareto front (travel OK)")[0])
         self.par_mark = self.dynamic(ax_par.plot([], [], "o", color="C3", ms=8,
                                                  label="your design")[0])
-        ax_par.set_xlim(0.6, 2.0)
+        # Every design of the sliders' ranges lies on the map (tire load ratio
+        # 0.98 to 2.08 for any road and speed: the ratios do not depend on them).
+        ax_par.set_xlim(0.6, 2.2)
         ax_par.set_ylim(0.3, 2.0)
         ax_par.set_xlabel("dynamic tire load / reference [-]")
         ax_par.set_ylabel("$a_w$ / reference [-]")
         ax_par.set_title("Comfort against road holding", fontsize=10)
-        # Upper left: no design of the map has a tire load below the reference's
-        # (all lie right of it), so no moving front or dot reaches the legend.
-        ax_par.legend(loc="upper left", fontsize=7, framealpha=0.9)
+        # No legend inside: designs fill every corner of this panel at some
+        # road and speed. Its square and dot are the map's (same legend); the
+        # gray designs and the front are named in the figure's legend below.
 
         self.bump_ref = self.dynamic(ax_bump.plot([], [], color="k", lw=1.0,
                                                   label="reference car")[0])
@@ -179,9 +181,11 @@ class DesignExplorer(Explorer):
         ax_road.set_xlabel("time after start-up t [s]")
         ax_road.set_ylabel("$W_k$-weighted acc. / reference $a_w$ [-]")
         ax_road.set_title("Random road of this class and speed", fontsize=10)
-        # One legend for both time panels (the same two cars), below them.
-        fig.legend(handles=[self.bump_ref, self.bump_line], loc="outside lower center",
-                   ncols=2, fontsize=7, frameon=False)
+        # One legend below the panels: the two cars of the time panels, and the
+        # designs and the front of the trade-off panel.
+        fig.legend(handles=[self.bump_ref, self.bump_line, designs, self.front_line],
+                   loc="outside lower center", ncols=4, fontsize=7, frameon=False,
+                   markerscale=3)
         self.ax_bump, self.ax_road = ax_bump, ax_road
 
     def _reference_at(self, road_class: str, speed: float):
@@ -241,6 +245,10 @@ class DesignExplorer(Explorer):
         t, aw = self._road_trace(car, speed)
         self.road_line.set_data(t, size * aw)
         self.road_ref.set_data(road_ref[0], size * road_ref[1])
+        # Symmetric limits that hold both traces (a soft design's peaks reach
+        # beyond the reference's); hysteresis keeps them while a slider moves.
+        peak = max(float(np.max(np.abs(aw))) * size, float(np.max(np.abs(road_ref[1]))) * size)
+        self.autoscale(self.ax_road, -peak, peak)
 
         ok = 3 * fig["travel_rms"] <= self.clearance
         return (f"<b>K<sub>s</sub> = {car.Ks:.0f} N/m, b<sub>s</sub> = {car.bs:.0f} N s/m</b> "
