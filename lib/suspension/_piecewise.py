@@ -88,6 +88,9 @@ class _Regime:
         self.B[n:, :m] = Minv @ (Fu - C @ self.MinvFud)
         self.B[n:, m] = Minv @ f
         self.Phi, self.G1, self.G2 = foh_matrices(self.A, self.B, dt)
+        # The forcing of a step on the stacked inputs (v+[k], v-[k+1], s[k]) of
+        # _Runner.Z: G1 v+ + G2 (v- - v+), one product per block.
+        self.W = np.hstack([self.G1 - self.G2, self.G2, np.zeros((2 * n, m))])
         self.guard_blocks = self._guard_blocks(layout)
         self._eigen = None
 
@@ -146,34 +149,39 @@ class _Regime:
                 decay = float(np.max(-lam.real * self.dt)) if lam.size else 0.0
                 short = int(min(256, 3.0 / decay)) if decay > 0 else 256
                 powers = mu[:, None] ** np.arange(1, short + 1)
-                self._run = (mu, V[:, keep] * weight, Vinv[keep], powers, 1.0 / powers)
+                self._run = (mu, V[:, keep] * weight, Vinv[keep], powers, 1.0 / powers,
+                             Vinv[keep] @ self.W)
                 self._eigen = (lam, V, Vinv, Vinv @ self.B, self.guard_blocks[0] @ V)
         return self._eigen or None
 
-    def propagate(self, x0, w):
-        """States after each step ``x[k+1] = Phi x[k] + w[k]``, shape (2n, N).
+    def propagate(self, Z, out):
+        """States after each step ``x[k+1] = Phi x[k] + W Z[:, k]`` into ``out[:, 1:]``,
+        from ``out[:, 0]``; ``out`` has shape (2n, N + 1), Z the stacked inputs (_Runner.Z).
 
         Mode by mode where the eigenbasis is good (each mode a first-order
         recursion, run compiled by ``lfilter``, as in ``_lti``), else a loop.
         """
-        N = w.shape[1]
+        N = Z.shape[1]
+        x0 = out[:, 0]
         if N >= 8 and self.eigen() is not None:
-            mu, Vw, Vinv, powers, inverse = self._run
-            y0, g = Vinv @ x0, Vinv @ w
+            mu, Vw, Vinv, powers, inverse, Wm = self._run
+            y0, g = Vinv @ x0, Wm @ Z
             if N <= powers.shape[1]:
                 # y[k] = mu^k (y0 + sum_{j<k} mu^-(j+1) g[j]), all modes at once.
-                y = powers[:, :N] * (y0[:, None] + np.cumsum(g * inverse[:, :N], axis=1))
+                y = np.cumsum(g * inverse[:, :N], axis=1)
+                y += y0[:, None]
+                y *= powers[:, :N]
             else:
                 y = np.empty(g.shape, dtype=complex)
                 for i, mu_i in enumerate(mu):
                     y[i] = signal.lfilter([1.0], [1.0, -mu_i], g[i], zi=[mu_i * y0[i]])[0]
-            return (Vw @ y).real
-        out = np.empty((x0.size, N))
+            out[:, 1:] = (Vw @ y).real
+            return
+        w = self.W @ Z
         xk = x0
         for k in range(N):
             xk = self.Phi @ xk + w[:, k]
-            out[:, k] = xk
-        return out
+            out[:, k + 1] = xk
 
 
 class _InStep:
@@ -249,12 +257,18 @@ class _Runner:
         if np.any(self.layout.beta[:, 0] * np.any(self.layout.R != 0, axis=1)) and self.H.size > 1:
             jumps[1:-1] |= np.any(self.S[:, 1:] != self.S[:, :-1], axis=0)
         self.jumps = jumps
+        # jumps_before[i]: the number of jump samples before sample i.
+        self.jumps_before = np.concatenate([[0], np.cumsum(jumps)])
+        # The inputs of every step stacked, (v+[k], v-[k+1], s[k]): a block's
+        # forcing and guard terms are each one product with a slice of them.
+        self.Z = np.vstack([self.Vp[:, :-1], self.Vm[:, 1:], self.S])
         # A damped tire takes a road jump as an impulse: blocks end at the jumps.
         self.impulses = system.has_tire_damping and bool(np.any(np.any(self.Up != self.Um, axis=0)))
         jump_idx = np.flatnonzero(np.any(self.Up != self.Um, axis=0))
         self.next_jump = np.append(jump_idx, self.grid.size + 1)
         self.events = []
         self.cache, self.store = {}, system.cache
+        self.plans = {}
         if self.store is not None:
             # Regimes depend on the laws, the links and dt: that is the key.
             self.key = (tuple(law.signature() for law in system.laws),
@@ -278,13 +292,24 @@ class _Runner:
         return reg
 
     # --- guards -----------------------------------------------------------------
-    def guards(self, reg, X, V, S):
-        """Guard values and rates, each (G, N), for states X (2n, N), inputs V (m+1, N)
-        and road slopes S (m, N)."""
-        Gx, Gv, Gs = reg.guard_blocks
-        out = Gx @ X + Gv @ V + Gs @ S
-        ng = out.shape[0] // 2
-        return out[:ng], out[ng:]
+    def plan(self, reg, sigma):
+        """``(Gx, R)`` of a block in regime reg with guard signs sigma: the signed
+        guards plus tol and their signed rates times dt at the samples of a block
+        are ``Gx X + R Z``, R's first half at the steps' starts, its second half
+        at their ends (so that a guard crossed beyond tol is negative)."""
+        key = (id(reg), sigma.tobytes())
+        plan = self.plans.get(key)
+        if plan is None:
+            ng, m = sigma.size, self.m
+            s2 = np.concatenate([sigma, sigma * self.dt])[:, None]
+            Gx, Gv, Gs = reg.guard_blocks
+            R = np.zeros((4 * ng, 3 * m + 2))
+            R[:2 * ng, :m + 1], R[2 * ng:, m + 1:2 * m + 2] = s2 * Gv, s2 * Gv
+            R[:2 * ng, 2 * m + 2:], R[2 * ng:, 2 * m + 2:] = s2 * Gs, s2 * Gs
+            R[:ng, m] += self.tol                       # the ones row of v+
+            R[2 * ng:3 * ng, 2 * m + 1] += self.tol     # the ones row of v-
+            plan = self.plans[key] = (s2 * Gx, R, reg)
+        return plan
 
     def _guards1(self, reg, x, v, sl):
         Gx, Gv, Gs = reg.guard_blocks
@@ -331,41 +356,57 @@ class _Runner:
             if self.impulses:
                 following = self.next_jump[np.searchsorted(self.next_jump, j + 1)]
                 N = max(1, min(N, following - j))
-            Vp, Vm, S = self.Vp[:, j:j + N], self.Vm[:, j + 1:j + N + 1], self.S[:, j:j + N]
-            w = reg.G1 @ Vp + reg.G2 @ (Vm - Vp)
-            Xc = reg.propagate(x, w)
+            Z = self.Z[:, j:j + N]
+            Xb = X[:, j:j + N + 1]          # X[:, j] is x
+            reg.propagate(Z, Xb)
             stop = N
             event_step = None
             if ng:
-                sg, tol = sigma[:, None], self.tol[:, None]
-                g1, gd1 = self.guards(reg, Xc, Vm, S)
-                Xs = np.column_stack([x, Xc[:, :-1]])
-                g0, gd0 = self.guards(reg, Xs, Vp, S)
-                a0, a1 = sg * g0 + tol, sg * g1 + tol
-                bad = np.any((a1 < 0) | _hermite_dips(a0, a1, sg * gd0 * self.dt,
-                                                      sg * gd1 * self.dt), axis=0)
-                jump = np.any(a0 < 0, axis=0) & self.jumps[j:j + N]
-                jump[0] = False
-                k_ev = int(np.argmax(bad)) if bad.any() else N
-                k_jump = int(np.argmax(jump)) if jump.any() else N
+                k_ev, k_jump = self._first_event(self.plan(reg, sigma), Xb, Z, j, ng)
                 if k_ev < N and k_ev < k_jump:
                     stop, event_step = k_ev, k_ev
                 elif k_jump < N:
                     stop = k_jump
-            X[:, j + 1:j + stop + 1] = Xc[:, :stop]
             regimes[j + 1:j + stop + 1] = reg
             if stop:
-                x = Xc[:, stop - 1]
+                x = X[:, j + stop].copy()
             j += stop
             # Longer blocks while nothing happens, shorter after an event.
             chunk = min(2 * chunk, _CHUNK_MAX) if stop == N else max(_CHUNK_MIN, 2 * stop)
             if event_step is None:
                 continue
             # The step with the event: its end state in the old regime is known already.
-            x, reg, sigma = self._step(x, reg, sigma, j, x_end=Xc[:, stop])
+            x, reg, sigma = self._step(x, reg, sigma, j, x_end=X[:, j + 1].copy())
             j += 1
             X[:, j], regimes[j] = x, reg
         return self._output(X, regimes)
+
+    def _first_event(self, plan, Xb, Z, j, ng):
+        """``(k_ev, k_jump)`` in a block of N steps from sample j (N where none):
+        the first step in which a guard crosses (or dips across and back), the
+        first step that starts with a guard on its wrong side after a road jump."""
+        Gx, R, _ = plan
+        N = Z.shape[1]
+        GX = Gx @ Xb
+        RZ = R @ Z
+        A0 = GX[:, :-1] + RZ[:2 * ng]
+        A1 = GX[:, 1:] + RZ[2 * ng:]
+        a0, a1, d0, d1 = A0[:ng], A1[:ng], A0[ng:], A1[ng:]
+        crossed = np.flatnonzero((a1 < 0).any(axis=0))
+        k_ev = int(crossed[0]) if crossed.size else N
+        # A dip needs a minimum inside the step: the rate from - to +.
+        gi, k = np.nonzero((d0[:, :k_ev] < 0) & (d1[:, :k_ev] > 0))
+        if gi.size:
+            dips = _hermite_dips(a0[gi, k], a1[gi, k], d0[gi, k], d1[gi, k])
+            if dips.any():
+                k_ev = int(k[dips].min())
+        k_jump = N
+        if self.jumps_before[j + N] > self.jumps_before[j + 1]:
+            jump = (a0 < 0).any(axis=0) & self.jumps[j:j + N]
+            jump[0] = False
+            if jump.any():
+                k_jump = int(np.argmax(jump))
+        return k_ev, k_jump
 
     def _impulse(self, x, reg, j):
         """The state after the road jump at sample j: the impulse of the tires'
@@ -546,19 +587,18 @@ def _hermite_root(a0, a1, d0, d1, s):
 
 
 def _hermite_dips(a0, a1, d0, d1):
-    """Guards (G, N) positive at both ends of a step but dipping below zero in between.
+    """Which guards, positive at both ends of a step, dip below zero in between.
 
-    a0, a1  signed guard values at the ends (positive: the current side), (G, N)
-    d0, d1  their rates times the step length. Judged on the Hermite cubic.
+    a0, a1  signed guard values at the ends (positive: the current side), (K,)
+    d0, d1  their rates times the step length, with d0 < 0 < d1. Judged on the
+    Hermite cubic, where ``_dips`` says (the same test, one guard at a time).
     """
-    cand = (d0 < 0) & (d1 > 0) & (a0 > 0) & (a1 > 0)
-    out = np.zeros(a0.shape, dtype=bool)
-    if not cand.any():
-        return out
-    gi, k = np.nonzero(cand)
-    p = _H00 * a0[gi, k] + _H10 * d0[gi, k] + _H01 * a1[gi, k] + _H11 * d1[gi, k]
-    dips = np.any(p < 0, axis=0)
-    out[gi[dips], k[dips]] = True
+    # On the cubic p >= min(a0, a1) - 4/27 (|d0| + |d1|): no dip without that room.
+    out = (a0 > 0) & (a1 > 0) & (np.minimum(a0, a1) <= 4 / 27 * (np.abs(d0) + np.abs(d1)))
+    if out.any():
+        i = np.flatnonzero(out)
+        p = _H00 * a0[i] + _H10 * d0[i] + _H01 * a1[i] + _H11 * d1[i]
+        out[i] = np.any(p < 0, axis=0)
     return out
 
 
