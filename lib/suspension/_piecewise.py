@@ -151,7 +151,13 @@ class _Regime:
                 powers = mu[:, None] ** np.arange(1, short + 1)
                 self._run = (mu, V[:, keep] * weight, Vinv[keep], powers, 1.0 / powers,
                              Vinv[keep] @ self.W)
-                self._eigen = (lam, V, Vinv, Vinv @ self.B, self.guard_blocks[0] @ V)
+                # 1/lam and 1/lam^2 for the in-step solution, valid where every
+                # |lam tau| > 1e-6, i.e. tau > fast (no zero eigenvalue: fast finite).
+                small = float(np.min(np.abs(lam)))
+                fast = 1e-6 / small if small > 0 else np.inf
+                il = 1.0 / np.where(lam == 0, 1.0, lam)
+                self._eigen = (lam, V, Vinv, Vinv @ self.B, self.guard_blocks[0] @ V,
+                               il, il * il, fast)
         return self._eigen or None
 
     def propagate(self, Z, out):
@@ -189,16 +195,20 @@ class _InStep:
 
     def __init__(self, reg, x0, v0, sv, sl):
         self.reg, self.x0, self.v0, self.sv = reg, x0, v0, sv
-        _, Gv, Gs = reg.guard_blocks
+        Gx, Gv, Gs = reg.guard_blocks
         # Guards and rates are affine in the state and in the input v0 + sv t.
         self.rest0, self.rest1 = Gv @ v0 + Gs @ sl, Gv @ sv
         eig = reg.eigen()
         self.modal = eig is not None
         if self.modal:
-            lam, V, Vinv, VinvB, GxV = eig
+            lam, V, Vinv, VinvB, GxV, il, il2, self.fast = eig
             self.lam, self.V, self.GxV = lam, V, GxV
             self.a = Vinv @ x0
             self.b, self.c = VinvB @ v0, VinvB @ sv
+            # Modal coordinates at tau = a + (e^z - 1) p - tau c / lam (z = lam tau):
+            self.p = self.a + self.b * il + self.c * il2
+            self.cl = self.c * il
+            self.g0 = Gx @ x0 + self.rest0
 
     def _modal(self, tau):
         """Modal coordinates at tau: e^z a + tau phi1(z) b + tau^2 phi2(z) c, z = lam tau."""
@@ -215,18 +225,26 @@ class _InStep:
         phi2 = np.where(tiny, 0.5 + z / 6, (em1 - zs) / (zs * zs))
         return (em1 + 1.0) * self.a + tau * phi1 * self.b + tau * tau * phi2 * self.c
 
+    def _change(self, tau):
+        """Modal coordinates at tau minus those at 0, where every |lam tau| > 1e-6:
+        (e^z - 1) p - tau c / lam (the same round-off as ``_modal``)."""
+        return np.expm1(self.lam * tau) * self.p - tau * self.cl
+
     def state(self, tau):
         if self.modal:
+            if tau > self.fast:
+                return self.x0 + (self.V @ self._change(tau)).real
             return (self.V @ self._modal(tau)).real
         Phi, G1, G2 = foh_matrices(self.reg.A, self.reg.B, tau)
         return Phi @ self.x0 + G1 @ self.v0 + G2 @ (self.sv * tau)
 
     def guards(self, tau):
         """All guard values and rates at tau, ``(2 G,)`` (values first)."""
-        rest = self.rest0 + tau * self.rest1
         if self.modal:
-            return (self.GxV @ self._modal(tau)).real + rest
-        return self.reg.guard_blocks[0] @ self.state(tau) + rest
+            if tau > self.fast:
+                return self.g0 + (self.GxV @ self._change(tau)).real + tau * self.rest1
+            return (self.GxV @ self._modal(tau)).real + self.rest0 + tau * self.rest1
+        return self.reg.guard_blocks[0] @ self.state(tau) + self.rest0 + tau * self.rest1
 
 
 class _Runner:
