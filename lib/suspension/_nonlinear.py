@@ -386,6 +386,7 @@ class Run(NamedTuple):
     u: np.ndarray
     ud: np.ndarray
     events: list
+    forces: list | None = None   # every law's force [N] at the samples, if known
 
 
 def simulate(system: System, roads: dict, names, t: np.ndarray, breakpoints=()) -> Run:
@@ -398,12 +399,12 @@ def simulate(system: System, roads: dict, names, t: np.ndarray, breakpoints=()) 
 
 def law_signals(system: System, run: Run) -> dict:
     """``{name: (values, unit)}``: the force of every law and ``in_contact``."""
-    motion = system.law_motion(run.q, run.qd, run.u, run.ud)
+    forces = run.forces
+    if forces is None:
+        forces = law_forces(system, system.law_motion(run.q, run.qd, run.u, run.ud), run.t.size)
     out = {}
-    for law in system.laws:
-        e, ed = motion[law.link]
+    for law, force in zip(system.laws, forces):
         suffix = system.links[law.link].suffix
-        force = np.asarray(law.force(e, ed), dtype=float) + np.zeros_like(run.t)
         out[law.signal + suffix] = (force, "N")
         if law.part == "tire":
             out["in_contact" + suffix] = (force > 0, "-")
@@ -413,16 +414,24 @@ def law_signals(system: System, run: Run) -> dict:
     return out
 
 
-def accelerations(system: System, q, qd, u, ud, indices=None):
-    """q'' at the samples from the base equations and the laws' exact forces."""
+def law_forces(system: System, motion, N: int) -> list:
+    """Every law's force [N] at N samples, from ``law_motion``."""
+    return [np.asarray(law.force(*motion[law.link]), dtype=float) + np.zeros(N)
+            for law in system.laws]
+
+
+def accelerations(system: System, q, qd, u, ud, forces=None):
+    """q'' at the samples from the base equations and the laws' exact forces
+    (``forces``: those of ``law_forces`` for these samples, if known)."""
     N = q.shape[1]
     motion = system.law_motion(q, qd, u, ud)
     extra = np.zeros((system.n, N))
-    for law in system.laws:
+    for li, law in enumerate(system.laws):
         if law.is_base:
             continue
         e, ed = motion[law.link]
-        dF = law.force(e, ed) - (law.preload - law.base_k * e - law.base_c * ed)
+        F = law.force(e, ed) if forces is None else forces[li]
+        dF = F - (law.preload - law.base_k * e - law.base_c * ed)
         extra += system.links[law.link].force_direction(q) * dF
     if system.matrices is not None:
         C, K, Fu, Fud = system.matrices

@@ -26,7 +26,7 @@ import numpy as np
 from scipy import signal
 
 from ._lti import foh_matrices
-from ._nonlinear import Event, Run, accelerations, jump_impulse
+from ._nonlinear import Event, Run, accelerations, jump_impulse, law_forces
 from ._sampling import interval_slopes, one_sided_offset, sample_roads, separate_breakpoints
 
 __all__ = ["run_exact"]
@@ -566,8 +566,9 @@ class _Runner:
                 cols = regimes == reg
                 qd[:, cols] += reg.MinvFud @ roads_now[:, cols]
         ud = interval_slopes(Up, Um, self.t)
-        qdd = accelerations(sys, q, qd, roads_now, ud)
-        return Run(self.t, q, qd, qdd, roads_now, ud, self.events)
+        forces = law_forces(sys, sys.law_motion(q, qd, roads_now, ud), self.t.size)
+        qdd = accelerations(sys, q, qd, roads_now, ud, forces)
+        return Run(self.t, q, qd, qdd, roads_now, ud, self.events, forces)
 
 
 # The Hermite basis on 19 points inside a step (s = 0.05 ... 0.95), one row each.

@@ -204,12 +204,12 @@ class BumpStop(_PiecewiseLaw):
         d = np.asarray(deflection, dtype=float)
         k, k3 = self.stiffness, self.cubic_stiffness
         out = np.zeros_like(d)
-        if self.jounce is not None:
-            x = np.maximum(-self.jounce - d, 0.0)
-            out = out + k * x + k3 * x ** 3
-        if self.rebound is not None:
-            x = np.maximum(d - self.rebound, 0.0)
-            out = out - (k * x + k3 * x ** 3)
+        for side, x in ((1.0, None if self.jounce is None else -self.jounce - d),
+                        (-1.0, None if self.rebound is None else d - self.rebound)):
+            if x is not None:
+                x = np.maximum(x, 0.0)
+                # The cubic term only for a progressive stop (x**3 costs as much as the rest).
+                out = out + side * (k * x + k3 * x ** 3 if k3 else k * x)
         return out
 
     def _key(self):
