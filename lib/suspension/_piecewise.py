@@ -172,11 +172,23 @@ class _Regime:
         if N >= 8 and self.eigen() is not None:
             mu, Vw, Vinv, powers, inverse, Wm = self._run
             y0, g = Vinv @ x0, Wm @ Z
-            if N <= powers.shape[1]:
+            L = powers.shape[1]
+            if N <= L:
                 # y[k] = mu^k (y0 + sum_{j<k} mu^-(j+1) g[j]), all modes at once.
                 y = np.cumsum(g * inverse[:, :N], axis=1)
                 y += y0[:, None]
                 y *= powers[:, :N]
+            elif N <= L * (mu.size + 1):
+                # Short blocks of that closed form one after another (a block costs
+                # about one lfilter call, which runs one mode).
+                y = np.empty(g.shape, dtype=complex)
+                for s in range(0, N, L):
+                    e = min(s + L, N)
+                    block = np.cumsum(g[:, s:e] * inverse[:, :e - s], axis=1)
+                    block += y0[:, None]
+                    block *= powers[:, :e - s]
+                    y[:, s:e] = block
+                    y0 = block[:, -1]
             else:
                 y = np.empty(g.shape, dtype=complex)
                 for i, mu_i in enumerate(mu):
@@ -208,7 +220,7 @@ class _InStep:
             # Modal coordinates at tau = a + (e^z - 1) p - tau c / lam (z = lam tau):
             self.p = self.a + self.b * il + self.c * il2
             self.cl = self.c * il
-            self.g0 = Gx @ x0 + self.rest0
+            self.g0 = Gx @ x0 + self.rest0     # the guards at tau = 0
 
     def _modal(self, tau):
         """Modal coordinates at tau: e^z a + tau phi1(z) b + tau^2 phi2(z) c, z = lam tau."""
@@ -294,6 +306,7 @@ class _Runner:
                         self.dt)
         length = max(float(np.max(np.abs(self.Up))) if self.Up.size else 0.0, 1e-3)
         self.tol = system.guard_tolerance(length)
+        self.tol2 = np.concatenate([self.tol, np.zeros_like(self.tol)])   # values, rates
 
     def regime(self, pieces):
         reg = self.cache.get(pieces)
@@ -480,13 +493,13 @@ class _Runner:
             x1 = inside.state(rest) if x_end is None else x_end
             x_end = None
             Gx = reg.guard_blocks[0]
-            gg0 = Gx @ x + inside.rest0
+            gg0 = inside.g0 if inside.modal else Gx @ x + inside.rest0
             gg1 = Gx @ x1 + inside.rest0 + rest * inside.rest1
-            a0, a1 = sigma * gg0[:ng] + self.tol, sigma * gg1[:ng] + self.tol
-            d0, d1 = sigma * gg0[ng:] * rest, sigma * gg1[ng:] * rest
+            # Signed guards plus tol, signed rates times the rest of the step.
+            s2 = np.concatenate([sigma, sigma * rest])
+            A0, A1 = (s2 * gg0 + self.tol2).tolist(), (s2 * gg1 + self.tol2).tolist()
             found = []
-            for gi, (b0, b1, c0, c1) in enumerate(zip(a0.tolist(), a1.tolist(), d0.tolist(),
-                                                      d1.tolist())):
+            for gi, (b0, b1, c0, c1) in enumerate(zip(A0[:ng], A1[:ng], A0[ng:], A1[ng:])):
                 dip = b1 >= 0 and _dips(b0, b1, c0, c1)
                 if b1 < 0 or dip:
                     tau = self._locate(inside, rest, gi, sigma[gi], b0, b1, self.tol[gi],
