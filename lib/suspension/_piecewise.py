@@ -92,6 +92,16 @@ class _Regime:
         # _Runner.Z: G1 v+ + G2 (v- - v+), one product per block.
         self.W = np.hstack([self.G1 - self.G2, self.G2, np.zeros((2 * n, m))])
         self.guard_blocks = self._guard_blocks(layout)
+        # A step's guard terms from u = (x0, v0, sv, sl) (_InStep): rows g0 (the
+        # guards at its start), rest0 (their part from the input), rest1 (its slope).
+        Gx, Gv, Gs = self.guard_blocks
+        ng2, k = Gx.shape[0], m + 1
+        self.Gu = np.zeros((3 * ng2, 2 * n + 2 * k + m))
+        self.Gu[:ng2, :2 * n] = Gx
+        for r in (0, ng2):
+            self.Gu[r:r + ng2, 2 * n:2 * n + k] = Gv
+            self.Gu[r:r + ng2, 2 * n + 2 * k:] = Gs
+        self.Gu[2 * ng2:, 2 * n + k:2 * n + 2 * k] = Gv
         self._eigen = None
 
     def _guard_blocks(self, layout):
@@ -156,8 +166,15 @@ class _Regime:
                 small = float(np.min(np.abs(lam)))
                 fast = 1e-6 / small if small > 0 else np.inf
                 il = 1.0 / np.where(lam == 0, 1.0, lam)
-                self._eigen = (lam, V, Vinv, Vinv @ self.B, self.guard_blocks[0] @ V,
-                               il, il * il, fast)
+                VinvB = Vinv @ self.B
+                # (p, c / lam) of _InStep from u = (x0, v0, sv, sl) in one product.
+                k, nx = self.B.shape[1], self.A.shape[0]
+                Pu = np.zeros((2 * nx, nx + 2 * k + k - 1), dtype=complex)
+                Pu[:nx, :nx] = Vinv
+                Pu[:nx, nx:nx + k] = il[:, None] * VinvB
+                Pu[:nx, nx + k:nx + 2 * k] = (il * il)[:, None] * VinvB
+                Pu[nx:, nx + k:nx + 2 * k] = il[:, None] * VinvB
+                self._eigen = (lam, V, Vinv, VinvB, self.guard_blocks[0] @ V, Pu, fast)
         return self._eigen or None
 
     def propagate(self, Z, out):
@@ -207,35 +224,41 @@ class _InStep:
 
     def __init__(self, reg, x0, v0, sv, sl):
         self.reg, self.x0, self.v0, self.sv = reg, x0, v0, sv
-        Gx, Gv, Gs = reg.guard_blocks
         # Guards and rates are affine in the state and in the input v0 + sv t.
-        self.rest0, self.rest1 = Gv @ v0 + Gs @ sl, Gv @ sv
+        u = np.concatenate([x0, v0, sv, sl])
+        ng2 = reg.Gu.shape[0] // 3
+        g = reg.Gu @ u
+        self.g0, self.rest0, self.rest1 = g[:ng2], g[ng2:2 * ng2], g[2 * ng2:]
         eig = reg.eigen()
         self.modal = eig is not None
         if self.modal:
-            lam, V, Vinv, VinvB, GxV, il, il2, self.fast = eig
-            self.lam, self.V, self.GxV = lam, V, GxV
-            self.a = Vinv @ x0
-            self.b, self.c = VinvB @ v0, VinvB @ sv
-            # Modal coordinates at tau = a + (e^z - 1) p - tau c / lam (z = lam tau):
-            self.p = self.a + self.b * il + self.c * il2
-            self.cl = self.c * il
-            self.g0 = Gx @ x0 + self.rest0     # the guards at tau = 0
+            self.lam, self.V, Vinv, VinvB, self.GxV, Pu, self.fast = eig
+            # Modal coordinates at tau = a + (e^z - 1) p - tau c / lam (z = lam tau),
+            # a = V^-1 x0, b = V^-1 B v0, c = V^-1 B sv.
+            pc = Pu @ u
+            nx = x0.size
+            self.p, self.cl = pc[:nx], pc[nx:]
+
+    def _abc(self):
+        """``(a, b, c)``: the modal start, input and input slope."""
+        _, _, Vinv, VinvB, *_ = self.reg.eigen()
+        return Vinv @ self.x0, VinvB @ self.v0, VinvB @ self.sv
 
     def _modal(self, tau):
         """Modal coordinates at tau: e^z a + tau phi1(z) b + tau^2 phi2(z) c, z = lam tau."""
         z = self.lam * tau
         em1 = np.expm1(z)
+        a, b, c = self._abc()
         if np.min(np.abs(z)) > 1e-6:
             # phi1 = (e^z - 1)/z, phi2 = (e^z - 1 - z)/z^2; the round-off of phi2 is
             # eps/|z| relative, on a term of size z^2: negligible.
-            return (em1 + 1.0) * self.a + (em1 / self.lam) * self.b + \
-                ((em1 - z) / (self.lam * self.lam)) * self.c
+            return (em1 + 1.0) * a + (em1 / self.lam) * b + \
+                ((em1 - z) / (self.lam * self.lam)) * c
         tiny = np.abs(z) <= 1e-6
         zs = np.where(tiny, 1.0, z)
         phi1 = np.where(tiny, 1.0 + z / 2, em1 / zs)
         phi2 = np.where(tiny, 0.5 + z / 6, (em1 - zs) / (zs * zs))
-        return (em1 + 1.0) * self.a + tau * phi1 * self.b + tau * tau * phi2 * self.c
+        return (em1 + 1.0) * a + tau * phi1 * b + tau * tau * phi2 * c
 
     def _change(self, tau):
         """Modal coordinates at tau minus those at 0, where every |lam tau| > 1e-6:
@@ -298,7 +321,7 @@ class _Runner:
         self.next_jump = np.append(jump_idx, self.grid.size + 1)
         self.events = []
         self.cache, self.store = {}, system.cache
-        self.plans = {}
+        self.plans, self._pieces = {}, {}
         if self.store is not None:
             # Regimes depend on the laws, the links and dt: that is the key.
             self.key = (tuple(law.signature() for law in system.laws),
@@ -307,6 +330,14 @@ class _Runner:
         length = max(float(np.max(np.abs(self.Up))) if self.Up.size else 0.0, 1e-3)
         self.tol = system.guard_tolerance(length)
         self.tol2 = np.concatenate([self.tol, np.zeros_like(self.tol)])   # values, rates
+
+    def pieces(self, sigma) -> tuple:
+        """``System.indices`` of the signs sigma, kept for the run (few sign patterns recur)."""
+        key = sigma.tobytes()
+        out = self._pieces.get(key)
+        if out is None:
+            out = self._pieces[key] = self.sys.indices(sigma)
+        return out
 
     def regime(self, pieces):
         reg = self.cache.get(pieces)
@@ -365,7 +396,7 @@ class _Runner:
             # continuous, so that rate does not depend on the side taken.
             g, gd = self._guards1(reg, x, self.Vp[:, 0], S0)
             sigma = sys.signs(g, gd if _ else np.zeros_like(gd), self.tol)
-            new = self.regime(sys.indices(sigma))
+            new = self.regime(self.pieces(sigma))
             x = self._convert(x, reg, new, self.Up[:, 0])
             reg = new
         X[:, 0] = x
@@ -460,7 +491,7 @@ class _Runner:
 
     def _switch(self, x, reg, sigma, new_sigma, time, u):
         sys = self.sys
-        before, after = sys.indices(sigma), sys.indices(new_sigma)
+        before, after = self.pieces(sigma), self.pieces(new_sigma)
         for law, i, k in zip(sys.laws, before, after):
             if i != k:
                 self.events.append(Event(float(time), law.part + sys.links[law.link].suffix,
@@ -493,7 +524,7 @@ class _Runner:
             x1 = inside.state(rest) if x_end is None else x_end
             x_end = None
             Gx = reg.guard_blocks[0]
-            gg0 = inside.g0 if inside.modal else Gx @ x + inside.rest0
+            gg0 = inside.g0
             gg1 = Gx @ x1 + inside.rest0 + rest * inside.rest1
             # Signed guards plus tol, signed rates times the rest of the step.
             s2 = np.concatenate([sigma, sigma * rest])
