@@ -21,6 +21,8 @@ there and finishes the step in the new regime, which may have events too.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from scipy import signal
@@ -87,10 +89,6 @@ class _Regime:
         self.B[:n, :m] = self.MinvFud
         self.B[n:, :m] = Minv @ (Fu - C @ self.MinvFud)
         self.B[n:, m] = Minv @ f
-        self.Phi, self.G1, self.G2 = foh_matrices(self.A, self.B, dt)
-        # The forcing of a step on the stacked inputs (v+[k], v-[k+1], s[k]) of
-        # _Runner.Z: G1 v+ + G2 (v- - v+), one product per block.
-        self.W = np.hstack([self.G1 - self.G2, self.G2, np.zeros((2 * n, m))])
         self.guard_blocks = self._guard_blocks(layout)
         # A step's guard terms from u = (x0, v0, sv, sl) (_InStep): rows g0 (the
         # guards at its start), rest0 (their part from the input), rest1 (its slope).
@@ -103,6 +101,22 @@ class _Regime:
             self.Gu[r:r + ng2, 2 * n + 2 * k:] = Gs
         self.Gu[2 * ng2:, 2 * n + k:2 * n + 2 * k] = Gv
         self._eigen = None
+
+    @functools.cached_property
+    def _discrete(self):
+        """``(Phi, W)`` for dt, on first use (the regime of a run's first guess
+        may never take a step). W: the forcing of a step on the stacked inputs
+        (v+[k], v-[k+1], s[k]) of _Runner.Z, G1 v+ + G2 (v- - v+)."""
+        Phi, G1, G2 = foh_matrices(self.A, self.B, self.dt)
+        return Phi, np.hstack([G1 - G2, G2, np.zeros((self.A.shape[0], G1.shape[1] - 1))])
+
+    @property
+    def Phi(self):
+        return self._discrete[0]
+
+    @property
+    def W(self):
+        return self._discrete[1]
 
     def _guard_blocks(self, layout):
         """``(Gx, Gv, Gs)`` with ``[g; g'] = Gx x + Gv v + Gs s`` for all guards.
@@ -126,7 +140,8 @@ class _Regime:
         return Gx, Gv, Gs
 
     def eigen(self):
-        """``(lam, V, Vinv, Vinv B, Gx V)`` for a good eigenbasis, else None.
+        """``(lam, V, Vinv, Vinv B, Gx V, Pu, fast)`` for a good eigenbasis, else None
+        (Pu and fast: see _InStep).
 
         Good: condition number (1-norm) below 1e5, so that the modal recursion
         loses at most ~1e-11 of the state, and V e^(lam dt) V^-1 equal to Phi to
@@ -158,7 +173,7 @@ class _Regime:
                 # Blocks short enough that mu^-k grows by at most e^3 run in closed form.
                 decay = float(np.max(-lam.real * self.dt)) if lam.size else 0.0
                 short = int(min(256, 3.0 / decay)) if decay > 0 else 256
-                powers = mu[:, None] ** np.arange(1, short + 1)
+                powers = np.exp(lam[keep][:, None] * (self.dt * np.arange(1, short + 1)))
                 self._run = (mu, V[:, keep] * weight, Vinv[keep], powers, 1.0 / powers,
                              Vinv[keep] @ self.W)
                 # 1/lam and 1/lam^2 for the in-step solution, valid where every
@@ -212,10 +227,11 @@ class _Regime:
                     y[i] = signal.lfilter([1.0], [1.0, -mu_i], g[i], zi=[mu_i * y0[i]])[0]
             out[:, 1:] = (Vw @ y).real
             return
+        Phi = self.Phi
         w = self.W @ Z
         xk = x0
         for k in range(N):
-            xk = self.Phi @ xk + w[:, k]
+            xk = Phi @ xk + w[:, k]
             out[:, k + 1] = xk
 
 
