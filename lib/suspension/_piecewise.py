@@ -114,6 +114,43 @@ class _Regime:
     def Phi(self):
         return self._discrete[0]
 
+    @functools.cached_property
+    def taylor(self):
+        """``R`` (K + 1, 2n, 2n + 2k) with x(s dt) = sum_j s^j R[j] (x0, v0, sv) for
+        0 <= s <= 1 (k = m + 1), or None where that series is not good to round-off.
+
+        For a regime without a good eigenbasis (a wheel in free flight), whose
+        Newton iterates would each need a matrix exponential otherwise. The
+        terms are those of the exponential of [[A dt, B dt, 0], [0, 0, I], [0, 0, 0]]
+        (as in ``foh_matrices``, first 2n rows), up to two below 1e-17 of the
+        largest; summed at s = 1 they must equal (Phi, G1, G2 dt) to 1e-13 of
+        its largest entry, and no term may exceed 1e3 times that entry (so that
+        the round-off of the sum stays below ~1e-13).
+        """
+        nx, k = self.B.shape
+        aug = np.zeros((nx + 2 * k, nx + 2 * k))
+        aug[:nx, :nx], aug[:nx, nx:nx + k] = self.A * self.dt, self.B * self.dt
+        aug[nx:nx + k, nx + k:] = np.eye(k)
+        terms = [np.eye(nx, nx + 2 * k)]
+        peak, small = 1.0, 0
+        for j in range(1, 41):
+            terms.append(terms[-1] @ aug / j)
+            size = float(np.max(np.abs(terms[-1])))
+            peak = max(peak, size)
+            small = small + 1 if size <= 1e-17 * peak else 0
+            if small == 2:
+                break
+        else:
+            return None
+        R = np.array(terms)
+        Phi, G1, G2 = foh_matrices(self.A, self.B, self.dt)
+        E = np.hstack([Phi, G1, G2])
+        scale = max(1.0, float(np.max(np.abs(E))))
+        if np.max(np.abs(R.sum(axis=0) - E)) > 1e-13 * scale or peak > 1e3 * scale:
+            return None
+        R[:, :, nx + k:] *= self.dt          # the input slope sv, not dt sv
+        return R
+
     @property
     def W(self):
         return self._discrete[1]
@@ -254,6 +291,15 @@ class _InStep:
             pc = Pu @ u
             nx = x0.size
             self.p, self.cl = pc[:nx], pc[nx:]
+            return
+        # Else the Taylor series in s = tau / dt (Regime.taylor), or a matrix
+        # exponential for each tau where that series is not good.
+        self.R = reg.taylor
+        if self.R is not None:
+            self.M = self.R @ u[:self.R.shape[2]]                 # (K + 1, 2n)
+            self.GM = self.M @ reg.guard_blocks[0].T             # (K + 1, 2G)
+            self.powers = np.arange(self.R.shape[0])
+            self.dt = reg.dt
 
     def _abc(self):
         """``(a, b, c)``: the modal start, input and input slope."""
@@ -286,6 +332,8 @@ class _InStep:
             if tau > self.fast:
                 return self.x0 + (self.V @ self._change(tau)).real
             return (self.V @ self._modal(tau)).real
+        if self.R is not None and tau <= self.dt:
+            return (tau / self.dt) ** self.powers @ self.M
         Phi, G1, G2 = foh_matrices(self.reg.A, self.reg.B, tau)
         return Phi @ self.x0 + G1 @ self.v0 + G2 @ (self.sv * tau)
 
@@ -295,6 +343,8 @@ class _InStep:
             if tau > self.fast:
                 return self.g0 + (self.GxV @ self._change(tau)).real + tau * self.rest1
             return (self.GxV @ self._modal(tau)).real + self.rest0 + tau * self.rest1
+        if self.R is not None and tau <= self.dt:
+            return (tau / self.dt) ** self.powers @ self.GM + self.rest0 + tau * self.rest1
         return self.reg.guard_blocks[0] @ self.state(tau) + self.rest0 + tau * self.rest1
 
 
