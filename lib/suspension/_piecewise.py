@@ -372,7 +372,16 @@ class _Runner:
         self.layout = _Layout(system)
         # Samples where a guard can change without motion: the road jumps, or its
         # slope changes under a guard that reads the road's rate (a tire damper).
-        jumps = np.any(self.Up != self.Um, axis=0)
+        # A road jump: the one-sided samples differ by more than the road's slope
+        # explains (on a sloped road they differ by ~2 eps u', which is no jump).
+        if self.H.size:
+            slopes = np.abs(self.S)
+            room = 4 * eps * np.maximum(np.hstack([slopes[:, :1], slopes]),
+                                        np.hstack([slopes, slopes[:, -1:]]))
+        else:
+            room = np.zeros(self.Up.shape)
+        self.value_jumps = np.any(np.abs(self.Up - self.Um) > room, axis=0)
+        jumps = self.value_jumps.copy()
         if np.any(self.layout.beta[:, 0] * np.any(self.layout.R != 0, axis=1)) and self.H.size > 1:
             jumps[1:-1] |= np.any(self.S[:, 1:] != self.S[:, :-1], axis=0)
         self.jumps = jumps
@@ -382,8 +391,8 @@ class _Runner:
         # forcing and guard terms are each one product with a slice of them.
         self.Z = np.vstack([self.Vp[:, :-1], self.Vm[:, 1:], self.S])
         # A damped tire takes a road jump as an impulse: blocks end at the jumps.
-        self.impulses = system.has_tire_damping and bool(np.any(np.any(self.Up != self.Um, axis=0)))
-        jump_idx = np.flatnonzero(np.any(self.Up != self.Um, axis=0))
+        self.impulses = system.has_tire_damping and bool(self.value_jumps.any())
+        jump_idx = np.flatnonzero(self.value_jumps)
         self.next_jump = np.append(jump_idx, self.grid.size + 1)
         self.events = []
         self.cache, self.store = {}, system.cache
@@ -469,7 +478,7 @@ class _Runner:
         regimes[0] = reg
         j, chunk = 0, 64
         while j < G - 1:
-            if self.impulses and self.Vp[:, j].tolist() != self.Vm[:, j].tolist():
+            if self.impulses and self.value_jumps[j]:
                 x = self._impulse(x, reg, j)
                 X[:, j] = x
             if ng and j > 0 and self.jumps[j]:
