@@ -390,6 +390,7 @@ class _Runner:
         # The inputs of every step stacked, (v+[k], v-[k+1], s[k]): a block's
         # forcing and guard terms are each one product with a slice of them.
         self.Z = np.vstack([self.Vp[:, :-1], self.Vm[:, 1:], self.S])
+        self.SV = np.vstack([self.S, np.zeros((1, self.H.size))])   # the slope of v
         # A damped tire takes a road jump as an impulse: blocks end at the jumps.
         self.impulses = system.has_tire_damping and bool(self.value_jumps.any())
         jump_idx = np.flatnonzero(self.value_jumps)
@@ -587,9 +588,7 @@ class _Runner:
         """Step j from x, with every event in it located (x_end: the state at its end
         in the regime reg, if known)."""
         t0, h = self.grid[j], self.H[j]
-        sv = np.append(self.S[:, j], 0.0)
-        v0 = self.Vp[:, j].copy()
-        sl = self.S[:, j]
+        sv, v0, sl = self.SV[:, j], self.Vp[:, j], self.S[:, j]   # read only
         done = 0.0
         ng = len(self.tol)
         for _ in range(_MAX_EVENTS_PER_STEP):
