@@ -158,6 +158,11 @@ class Law:
         k, c, f = self.coefficients(i)
         return f - k * e - c * ed
 
+    def remainder(self, i, e, ed):
+        """``piece_force`` minus its affine part ``coefficients(i)`` (zero for a
+        piecewise-linear law)."""
+        return 0.0
+
     def force(self, e, ed):
         """The law's force [N] for any motion (its piece chosen by the motion itself)."""
         raise NotImplementedError
@@ -223,13 +228,19 @@ class _PartLaw(Law):
 
 class _BumpStopLaw(_PartLaw):
     def piece_force(self, i, e, ed):
-        stop, k3 = self.item, self.item.cubic_stiffness
         linear = super().piece_force(i, e, ed)
-        if k3 == 0.0 or self.names[i] == "free":
+        if self.item.cubic_stiffness == 0.0 or self.names[i] == "free":
             return linear
+        return linear + self.remainder(i, e, ed)
+
+    def remainder(self, i, e, ed):
+        """The progressive term, k3 x^3 along the stop's push (0 for a linear stop)."""
+        stop, k3 = self.item, self.item.cubic_stiffness
+        if k3 == 0.0 or self.names[i] == "free":
+            return 0.0
         x = -stop.jounce - e if self.names[i] == "jounce" else e - stop.rebound
         sign = 1.0 if self.names[i] == "jounce" else -1.0
-        return linear + sign * k3 * x ** 3
+        return sign * k3 * x ** 3
 
 
 def damper_law(link, damper: parts.Damper, bs: float) -> Law:
@@ -442,6 +453,52 @@ def accelerations(system: System, q, qd, u, ud, forces=None):
     return base + system.Minv @ extra
 
 
+class _LinearRhs:
+    """``q''(q, q', u, u')`` of a system with linear links and base matrices in one
+    combination of pieces, for DOP853: the affine part of every law folded into
+    one matrix (as in a regime of the exact solver), only the rest of a law
+    that is not piecewise linear (a progressive stop's cubic) evaluated per call."""
+
+    def __init__(self, system: System, pieces):
+        C, K, Fu, Fud = (X.copy() for X in system.matrices)
+        f = np.zeros(system.n)
+        self.rest = []
+        for li, law in enumerate(system.laws):
+            if law.is_base:
+                continue
+            link = system.links[law.link]
+            ww, wr = np.outer(link.w, link.w), np.outer(link.w, link.r)
+            dk, dc, df = law.difference(pieces[li])
+            K += dk * ww
+            Fu += dk * wr
+            C += dc * ww
+            Fud += dc * wr
+            f += df * link.w
+            if not law.piecewise_linear:
+                self.rest.append((law, pieces[li], link.w, link.r, system.Minv @ link.w))
+        self.matrix = system.Minv @ np.hstack([-K, -C, Fu, Fud])
+        self.offset = system.Minv @ f
+
+    def __call__(self, z):
+        """q'' for z = (q, q', u, u')."""
+        acc = self.matrix @ z + self.offset
+        n = self.offset.size
+        for law, i, w, r, direction in self.rest:
+            u, ud = z[2 * n:2 * n + r.size], z[2 * n + r.size:]
+            e, ed = float(w @ z[:n] - r @ u), float(w @ z[n:2 * n] - r @ ud)
+            acc = acc + direction * law.remainder(i, e, ed)
+        return acc
+
+
+def _linear_guards(system: System) -> np.ndarray:
+    """``Gz`` with the guards ``Gz @ (q, q', u, u') + gamma`` (linear links only)."""
+    W = np.array([link.w for link in system.links]).reshape(len(system.links), -1)
+    R = np.array([link.r for link in system.links]).reshape(len(system.links), -1)
+    W, R = W[system.guard_link], R[system.guard_link]
+    a, b = system.alpha[:, None], system.beta[:, None]
+    return np.hstack([a * W, b * W, -a * R, -b * R])
+
+
 def _run_ivp(system: System, roads, names, t, breakpoints) -> Run:
     """DOP853 between the roads' breakpoints, laws' pieces changed at terminal events."""
     n = system.n
@@ -461,6 +518,10 @@ def _run_ivp(system: System, roads, names, t, breakpoints) -> Run:
     rates = system.has_tire_damping or (system.matrices is not None
                                         and bool(np.any(system.matrices[3])))
     no_rate = np.zeros(len(names))
+    # Linear links and base matrices: q'' and the guards as matrix products.
+    linear = system.matrices is not None and all(link.linear for link in system.links)
+    Gz = _linear_guards(system) if linear else None
+    rhs_of = {}
     for lo, hi in zip(edges[:-1], edges[1:]):
         delta = 1e-9 * (hi - lo)
 
@@ -487,10 +548,17 @@ def _run_ivp(system: System, roads, names, t, breakpoints) -> Run:
                 last["key"], last["value"] = key, (u, ud, system.law_motion(yy[:n], yy[n:], u, ud))
             return last["value"]
 
+        def inputs_at(tt, yy, last=last):
+            # (q, q', u, u') at tt, the road read once per time.
+            if last.get("tkey") != tt:
+                last["tkey"], last["road"] = tt, np.concatenate(road_at(tt))
+            return np.concatenate([yy, last["road"]])
+
         def guards_at(tt, yy, last=last):
             if last.get("gkey") != (tt, yy.tobytes()):
                 last["gkey"] = (tt, yy.tobytes())
-                last["guards"] = system.guard_values(motion_at(tt, yy)[2])
+                last["guards"] = (Gz @ inputs_at(tt, yy) + system.gamma if linear else
+                                  system.guard_values(motion_at(tt, yy)[2]))
             return last["guards"]
 
         if sigma is not None and system.has_tire_damping:
@@ -511,8 +579,12 @@ def _run_ivp(system: System, roads, names, t, breakpoints) -> Run:
         current = lo
         while True:
             pieces = system.indices(sigma)
+            if linear and pieces not in rhs_of:
+                rhs_of[pieces] = _LinearRhs(system, pieces)
 
             def rhs(tt, yy, pieces=pieces):
+                if linear:
+                    return np.concatenate([yy[n:], rhs_of[pieces](inputs_at(tt, yy))])
                 if not active:
                     u, ud = road_at(tt)
                     return np.concatenate([yy[n:], system.base_accel(yy[:n], yy[n:], u, ud)])
