@@ -9,12 +9,14 @@ road held linear between samples (first-order hold) the sampled solution is
 exact (``_lti.foh_matrices``, cached per regime).
 
 The run goes in blocks of samples, all at once (mode by mode where the
-eigenbasis is good, a loop where it is not): then every guard is checked at the ends of each step; a sign change, or a
-Hermite cubic through both ends that dips across zero (a guard that crosses
+eigenbasis is good, a loop where it is not): then every guard is checked at
+the ends of each step, in a few matrix products per block; a sign change, or
+a Hermite cubic through both ends that dips across zero (a guard that crosses
 and comes back within one step), marks a step with an event. In that step the
 exact solution at any time ``tau`` is evaluated in closed form (eigenvalues,
-with the functions phi1, phi2 for the affine input; the matrix exponential
-where A has no eigenvector basis, e.g. a car in free flight), and Newton's
+with the functions phi1, phi2 for the affine input; where A has no
+eigenvector basis, e.g. a car in free flight, a Taylor polynomial in tau/dt
+checked against the matrix exponential, else that exponential), and Newton's
 method, bracketed, finds the crossing to round-off. The run switches regime
 there and finishes the step in the new regime, which may have events too.
 """
@@ -234,7 +236,8 @@ class _Regime:
         from ``out[:, 0]``; ``out`` has shape (2n, N + 1), Z the stacked inputs (_Runner.Z).
 
         Mode by mode where the eigenbasis is good (each mode a first-order
-        recursion, run compiled by ``lfilter``, as in ``_lti``), else a loop.
+        recursion: in closed form over blocks short enough, else run compiled
+        by ``lfilter``, as in ``_lti``), else a loop.
         """
         N = Z.shape[1]
         x0 = out[:, 0]
