@@ -36,6 +36,7 @@ from ._sampling import interval_slopes, one_sided_offset, sample_roads, separate
 __all__ = ["run_exact"]
 
 _CHUNK_MIN, _CHUNK_MAX = 32, 1024   # steps propagated at once, then checked for events
+_GAP_FACTOR = 1.25                 # block after an event: this times the last gap
 _STORE_SIZE = 256                   # regimes a model keeps across runs (< 10 MB)
 _MAX_EVENTS_PER_STEP = 200   # more means chattering: a law that is not continuous
 
@@ -480,7 +481,7 @@ class _Runner:
             reg = new
         X[:, 0] = x
         regimes[0] = reg
-        j, chunk = 0, 64
+        j, chunk, last_event = 0, 64, None
         while j < G - 1:
             if self.impulses and self.value_jumps[j]:
                 x = self._impulse(x, reg, j)
@@ -512,10 +513,17 @@ class _Runner:
             if stop:
                 x = X[:, j + stop].copy()
             j += stop
-            # Longer blocks while nothing happens, shorter after an event.
-            chunk = min(2 * chunk, _CHUNK_MAX) if stop == N else max(_CHUNK_MIN, 2 * stop)
+            if stop == N:
+                chunk = min(2 * chunk, _CHUNK_MAX)   # longer blocks while nothing happens
+            elif event_step is not None and last_event is not None:
+                # The next event is likely about as far off as this one was from the
+                # last (a damper reverses every half period): a block that reaches it.
+                chunk = min(max(_CHUNK_MIN, int(_GAP_FACTOR * (j - last_event))), _CHUNK_MAX)
+            else:
+                chunk = max(_CHUNK_MIN, 2 * stop)
             if event_step is None:
                 continue
+            last_event = j
             # The step with the event: its end state in the old regime is known already.
             x, reg, sigma = self._step(x, reg, sigma, j, x_end=X[:, j + 1].copy())
             j += 1
