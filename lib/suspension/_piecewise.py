@@ -37,6 +37,7 @@ __all__ = ["run_exact"]
 
 _CHUNK_MIN, _CHUNK_MAX = 32, 1024   # steps propagated at once, then checked for events
 _GAP_FACTOR = 1.25                 # block after an event: this times the last gap
+_PLANS_PER_REGIME = 16              # signed guard matrices a regime keeps (signs, tolerance)
 _STORE_SIZE = 256                   # regimes a model keeps across runs (< 10 MB)
 _MAX_EVENTS_PER_STEP = 200   # more means chattering: a law that is not continuous
 
@@ -104,6 +105,7 @@ class _Regime:
             self.Gu[r:r + ng2, 2 * n + 2 * k:] = Gs
         self.Gu[2 * ng2:, 2 * n + k:2 * n + 2 * k] = Gv
         self._eigen = None
+        self.plans = {}                  # _Runner.plan's, kept across runs
 
     @functools.cached_property
     def _discrete(self):
@@ -401,7 +403,7 @@ class _Runner:
         self.next_jump = np.append(jump_idx, self.grid.size + 1)
         self.events = []
         self.cache, self.store = {}, system.cache
-        self.plans, self._pieces = {}, {}
+        self._pieces = {}
         if self.store is not None:
             # Regimes depend on the laws, the links and dt: that is the key.
             self.key = (tuple(law.signature() for law in system.laws),
@@ -439,9 +441,13 @@ class _Runner:
         guards plus tol and their signed rates times dt at the samples of a block
         are ``Gx X + R Z``, R's first half at the steps' starts, its second half
         at their ends (so that a guard crossed beyond tol is negative)."""
-        key = (id(reg), sigma.tobytes())
-        plan = self.plans.get(key)
+        # Kept on the regime across runs of the same tolerance (a few per regime).
+        key = sigma.tobytes() + self.tol.tobytes()
+        plans = reg.plans
+        plan = plans.get(key)
         if plan is None:
+            if len(plans) >= _PLANS_PER_REGIME:
+                plans.pop(next(iter(plans)))
             ng, m = sigma.size, self.m
             s2 = np.concatenate([sigma, sigma * self.dt])[:, None]
             Gx, Gv, Gs = reg.guard_blocks
@@ -450,7 +456,7 @@ class _Runner:
             R[:2 * ng, 2 * m + 2:], R[2 * ng:, 2 * m + 2:] = s2 * Gs, s2 * Gs
             R[:ng, m] += self.tol                       # the ones row of v+
             R[2 * ng:3 * ng, 2 * m + 1] += self.tol     # the ones row of v-
-            plan = self.plans[key] = (s2 * Gx, R, reg)
+            plan = plans[key] = (s2 * Gx, R)
         return plan
 
     def _guards1(self, reg, x, v, sl):
@@ -534,7 +540,7 @@ class _Runner:
         """``(k_ev, k_jump)`` in a block of N steps from sample j (N where none):
         the first step in which a guard crosses (or dips across and back), the
         first step that starts with a guard on its wrong side after a road jump."""
-        Gx, R, _ = plan
+        Gx, R = plan
         N = Z.shape[1]
         GX = Gx @ Xb
         RZ = R @ Z
