@@ -431,11 +431,13 @@ def law_forces(system: System, motion, N: int) -> list:
             for law in system.laws]
 
 
-def accelerations(system: System, q, qd, u, ud, forces=None):
+def accelerations(system: System, q, qd, u, ud, forces=None, motion=None):
     """q'' at the samples from the base equations and the laws' exact forces
-    (``forces``: those of ``law_forces`` for these samples, if known)."""
+    (``forces`` and ``motion``: ``law_forces`` and ``law_motion`` of these
+    samples, if known)."""
     N = q.shape[1]
-    motion = system.law_motion(q, qd, u, ud)
+    if motion is None:
+        motion = system.law_motion(q, qd, u, ud)
     extra = np.zeros((system.n, N))
     for li, law in enumerate(system.laws):
         if law.is_base:

@@ -696,13 +696,17 @@ class _Runner:
         roads_now = self._u_now
         q = X[:n]
         qd = X[n:].copy()
-        for reg in set(regimes):
-            if reg.has_fud:
-                cols = regimes == reg
-                qd[:, cols] += reg.MinvFud @ roads_now[:, cols]
+        # q' = p + M^-1 Fud u in the regimes that read the road's rate (a set of
+        # thousands of regime references only where one does).
+        if any(reg.has_fud for reg in self.cache.values()):
+            for reg in set(regimes):
+                if reg.has_fud:
+                    cols = regimes == reg
+                    qd[:, cols] += reg.MinvFud @ roads_now[:, cols]
         ud = interval_slopes(Up, Um, self.t)
-        forces = law_forces(sys, sys.law_motion(q, qd, roads_now, ud), self.t.size)
-        qdd = accelerations(sys, q, qd, roads_now, ud, forces)
+        motion = sys.law_motion(q, qd, roads_now, ud)
+        forces = law_forces(sys, motion, self.t.size)
+        qdd = accelerations(sys, q, qd, roads_now, ud, forces, motion)
         return Run(self.t, q, qd, qdd, roads_now, ud, self.events, forces)
 
 
