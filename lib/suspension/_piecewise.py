@@ -109,11 +109,12 @@ class _Regime:
 
     @functools.cached_property
     def _discrete(self):
-        """``(Phi, W)`` for dt, on first use (the regime of a run's first guess
-        may never take a step). W: the forcing of a step on the stacked inputs
-        (v+[k], v-[k+1], s[k]) of _Runner.Z, G1 v+ + G2 (v- - v+)."""
+        """``(Phi, W, [Phi G1 G2])`` for dt, on first use (the regime of a run's
+        first guess may never take a step). W: the forcing of a step on the
+        stacked inputs (v+[k], v-[k+1], s[k]) of _Runner.Z, G1 v+ + G2 (v- - v+)."""
         Phi, G1, G2 = foh_matrices(self.A, self.B, self.dt)
-        return Phi, np.hstack([G1 - G2, G2, np.zeros((self.A.shape[0], G1.shape[1] - 1))])
+        W = np.hstack([G1 - G2, G2, np.zeros((self.A.shape[0], G1.shape[1] - 1))])
+        return Phi, W, np.hstack([Phi, G1, G2])
 
     @property
     def Phi(self):
@@ -148,8 +149,7 @@ class _Regime:
         else:
             return None
         R = np.array(terms)
-        Phi, G1, G2 = foh_matrices(self.A, self.B, self.dt)
-        E = np.hstack([Phi, G1, G2])
+        E = self._discrete[2]
         scale = max(1.0, float(np.max(np.abs(E))))
         if np.max(np.abs(R.sum(axis=0) - E)) > 1e-13 * scale or peak > 1e3 * scale:
             return None
