@@ -9,29 +9,35 @@ road held linear between samples (first-order hold) the sampled solution is
 exact (``_lti.foh_matrices``, cached per regime).
 
 The run goes in blocks of samples, all at once (mode by mode where the
-eigenbasis is good, a loop where it is not): then every guard is checked at the ends of each step; a sign change, or a
-Hermite cubic through both ends that dips across zero (a guard that crosses
+eigenbasis is good, a loop where it is not): then every guard is checked at
+the ends of each step, in a few matrix products per block; a sign change, or
+a Hermite cubic through both ends that dips across zero (a guard that crosses
 and comes back within one step), marks a step with an event. In that step the
 exact solution at any time ``tau`` is evaluated in closed form (eigenvalues,
-with the functions phi1, phi2 for the affine input; the matrix exponential
-where A has no eigenvector basis, e.g. a car in free flight), and Newton's
+with the functions phi1, phi2 for the affine input; where A has no
+eigenvector basis, e.g. a car in free flight, a Taylor polynomial in tau/dt
+checked against the matrix exponential, else that exponential), and Newton's
 method, bracketed, finds the crossing to round-off. The run switches regime
 there and finishes the step in the new regime, which may have events too.
 """
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from scipy import signal
 
 from ._lti import foh_matrices
-from ._nonlinear import Event, Run, accelerations, jump_impulse
+from ._nonlinear import Event, Run, accelerations, jump_impulse, law_forces
 from ._sampling import interval_slopes, one_sided_offset, sample_roads, separate_breakpoints
 
 __all__ = ["run_exact"]
 
 _CHUNK_MIN, _CHUNK_MAX = 32, 1024   # steps propagated at once, then checked for events
+_GAP_FACTOR = 1.25                 # block after an event: this times the last gap
+_PLANS_PER_REGIME = 16              # signed guard matrices a regime keeps (signs, tolerance)
 _STORE_SIZE = 256                   # regimes a model keeps across runs (< 10 MB)
 _MAX_EVENTS_PER_STEP = 200   # more means chattering: a law that is not continuous
 
@@ -87,9 +93,72 @@ class _Regime:
         self.B[:n, :m] = self.MinvFud
         self.B[n:, :m] = Minv @ (Fu - C @ self.MinvFud)
         self.B[n:, m] = Minv @ f
-        self.Phi, self.G1, self.G2 = foh_matrices(self.A, self.B, dt)
         self.guard_blocks = self._guard_blocks(layout)
+        # A step's guard terms from u = (x0, v0, sv, sl) (_InStep): rows g0 (the
+        # guards at its start), rest0 (their part from the input), rest1 (its slope).
+        Gx, Gv, Gs = self.guard_blocks
+        ng2, k = Gx.shape[0], m + 1
+        self.Gu = np.zeros((3 * ng2, 2 * n + 2 * k + m))
+        self.Gu[:ng2, :2 * n] = Gx
+        for r in (0, ng2):
+            self.Gu[r:r + ng2, 2 * n:2 * n + k] = Gv
+            self.Gu[r:r + ng2, 2 * n + 2 * k:] = Gs
+        self.Gu[2 * ng2:, 2 * n + k:2 * n + 2 * k] = Gv
         self._eigen = None
+        self.plans = {}                  # _Runner.plan's, kept across runs
+
+    @functools.cached_property
+    def _discrete(self):
+        """``(Phi, W, [Phi G1 G2])`` for dt, on first use (the regime of a run's
+        first guess may never take a step). W: the forcing of a step on the
+        stacked inputs (v+[k], v-[k+1], s[k]) of _Runner.Z, G1 v+ + G2 (v- - v+)."""
+        Phi, G1, G2 = foh_matrices(self.A, self.B, self.dt)
+        W = np.hstack([G1 - G2, G2, np.zeros((self.A.shape[0], G1.shape[1] - 1))])
+        return Phi, W, np.hstack([Phi, G1, G2])
+
+    @property
+    def Phi(self):
+        return self._discrete[0]
+
+    @functools.cached_property
+    def taylor(self):
+        """``R`` (K + 1, 2n, 2n + 2k) with x(s dt) = sum_j s^j R[j] (x0, v0, sv) for
+        0 <= s <= 1 (k = m + 1), or None where that series is not good to round-off.
+
+        For a regime without a good eigenbasis (a wheel in free flight), whose
+        Newton iterates would each need a matrix exponential otherwise. The
+        terms are those of the exponential of [[A dt, B dt, 0], [0, 0, I], [0, 0, 0]]
+        (as in ``foh_matrices``, first 2n rows), up to two below 1e-17 of the
+        largest; summed at s = 1 they must equal (Phi, G1, G2 dt) to 1e-13 of
+        its largest entry, and no term may exceed 1e3 times that entry (so that
+        the round-off of the sum stays below ~1e-13).
+        """
+        nx, k = self.B.shape
+        aug = np.zeros((nx + 2 * k, nx + 2 * k))
+        aug[:nx, :nx], aug[:nx, nx:nx + k] = self.A * self.dt, self.B * self.dt
+        aug[nx:nx + k, nx + k:] = np.eye(k)
+        terms = [np.eye(nx, nx + 2 * k)]
+        peak, small = 1.0, 0
+        for j in range(1, 41):
+            terms.append(terms[-1] @ aug / j)
+            size = float(np.max(np.abs(terms[-1])))
+            peak = max(peak, size)
+            small = small + 1 if size <= 1e-17 * peak else 0
+            if small == 2:
+                break
+        else:
+            return None
+        R = np.array(terms)
+        E = self._discrete[2]
+        scale = max(1.0, float(np.max(np.abs(E))))
+        if np.max(np.abs(R.sum(axis=0) - E)) > 1e-13 * scale or peak > 1e3 * scale:
+            return None
+        R[:, :, nx + k:] *= self.dt          # the input slope sv, not dt sv
+        return R
+
+    @property
+    def W(self):
+        return self._discrete[1]
 
     def _guard_blocks(self, layout):
         """``(Gx, Gv, Gs)`` with ``[g; g'] = Gx x + Gv v + Gs s`` for all guards.
@@ -113,7 +182,8 @@ class _Regime:
         return Gx, Gv, Gs
 
     def eigen(self):
-        """``(lam, V, Vinv, Vinv B, Gx V)`` for a good eigenbasis, else None.
+        """``(lam, V, Vinv, Vinv B, Gx V, Pu, fast)`` for a good eigenbasis, else None
+        (Pu and fast: see _InStep).
 
         Good: condition number (1-norm) below 1e5, so that the modal recursion
         loses at most ~1e-11 of the state, and V e^(lam dt) V^-1 equal to Phi to
@@ -145,35 +215,67 @@ class _Regime:
                 # Blocks short enough that mu^-k grows by at most e^3 run in closed form.
                 decay = float(np.max(-lam.real * self.dt)) if lam.size else 0.0
                 short = int(min(256, 3.0 / decay)) if decay > 0 else 256
-                powers = mu[:, None] ** np.arange(1, short + 1)
-                self._run = (mu, V[:, keep] * weight, Vinv[keep], powers, 1.0 / powers)
-                self._eigen = (lam, V, Vinv, Vinv @ self.B, self.guard_blocks[0] @ V)
+                powers = np.exp(lam[keep][:, None] * (self.dt * np.arange(1, short + 1)))
+                self._run = (mu, V[:, keep] * weight, Vinv[keep], powers, 1.0 / powers,
+                             Vinv[keep] @ self.W)
+                # 1/lam and 1/lam^2 for the in-step solution, valid where every
+                # |lam tau| > 1e-6, i.e. tau > fast (no zero eigenvalue: fast finite).
+                small = float(np.min(np.abs(lam)))
+                fast = 1e-6 / small if small > 0 else np.inf
+                il = 1.0 / np.where(lam == 0, 1.0, lam)
+                VinvB = Vinv @ self.B
+                # (p, c / lam) of _InStep from u = (x0, v0, sv, sl) in one product.
+                k, nx = self.B.shape[1], self.A.shape[0]
+                Pu = np.zeros((2 * nx, nx + 2 * k + k - 1), dtype=complex)
+                Pu[:nx, :nx] = Vinv
+                Pu[:nx, nx:nx + k] = il[:, None] * VinvB
+                Pu[:nx, nx + k:nx + 2 * k] = (il * il)[:, None] * VinvB
+                Pu[nx:, nx + k:nx + 2 * k] = il[:, None] * VinvB
+                self._eigen = (lam, V, Vinv, VinvB, self.guard_blocks[0] @ V, Pu, fast)
         return self._eigen or None
 
-    def propagate(self, x0, w):
-        """States after each step ``x[k+1] = Phi x[k] + w[k]``, shape (2n, N).
+    def propagate(self, Z, out):
+        """States after each step ``x[k+1] = Phi x[k] + W Z[:, k]`` into ``out[:, 1:]``,
+        from ``out[:, 0]``; ``out`` has shape (2n, N + 1), Z the stacked inputs (_Runner.Z).
 
         Mode by mode where the eigenbasis is good (each mode a first-order
-        recursion, run compiled by ``lfilter``, as in ``_lti``), else a loop.
+        recursion: in closed form over blocks short enough, else run compiled
+        by ``lfilter``, as in ``_lti``), else a loop.
         """
-        N = w.shape[1]
+        N = Z.shape[1]
+        x0 = out[:, 0]
         if N >= 8 and self.eigen() is not None:
-            mu, Vw, Vinv, powers, inverse = self._run
-            y0, g = Vinv @ x0, Vinv @ w
-            if N <= powers.shape[1]:
+            mu, Vw, Vinv, powers, inverse, Wm = self._run
+            y0, g = Vinv @ x0, Wm @ Z
+            L = powers.shape[1]
+            if N <= L:
                 # y[k] = mu^k (y0 + sum_{j<k} mu^-(j+1) g[j]), all modes at once.
-                y = powers[:, :N] * (y0[:, None] + np.cumsum(g * inverse[:, :N], axis=1))
+                y = np.cumsum(g * inverse[:, :N], axis=1)
+                y += y0[:, None]
+                y *= powers[:, :N]
+            elif N <= L * (mu.size + 1):
+                # Short blocks of that closed form one after another (a block costs
+                # about one lfilter call, which runs one mode).
+                y = np.empty(g.shape, dtype=complex)
+                for s in range(0, N, L):
+                    e = min(s + L, N)
+                    block = np.cumsum(g[:, s:e] * inverse[:, :e - s], axis=1)
+                    block += y0[:, None]
+                    block *= powers[:, :e - s]
+                    y[:, s:e] = block
+                    y0 = block[:, -1]
             else:
                 y = np.empty(g.shape, dtype=complex)
                 for i, mu_i in enumerate(mu):
                     y[i] = signal.lfilter([1.0], [1.0, -mu_i], g[i], zi=[mu_i * y0[i]])[0]
-            return (Vw @ y).real
-        out = np.empty((x0.size, N))
+            out[:, 1:] = (Vw @ y).real
+            return
+        Phi = self.Phi
+        w = self.W @ Z
         xk = x0
         for k in range(N):
-            xk = self.Phi @ xk + w[:, k]
-            out[:, k] = xk
-        return out
+            xk = Phi @ xk + w[:, k]
+            out[:, k + 1] = xk
 
 
 class _InStep:
@@ -181,44 +283,75 @@ class _InStep:
 
     def __init__(self, reg, x0, v0, sv, sl):
         self.reg, self.x0, self.v0, self.sv = reg, x0, v0, sv
-        _, Gv, Gs = reg.guard_blocks
         # Guards and rates are affine in the state and in the input v0 + sv t.
-        self.rest0, self.rest1 = Gv @ v0 + Gs @ sl, Gv @ sv
+        u = np.concatenate([x0, v0, sv, sl])
+        ng2 = reg.Gu.shape[0] // 3
+        g = reg.Gu @ u
+        self.g0, self.rest0, self.rest1 = g[:ng2], g[ng2:2 * ng2], g[2 * ng2:]
         eig = reg.eigen()
         self.modal = eig is not None
         if self.modal:
-            lam, V, Vinv, VinvB, GxV = eig
-            self.lam, self.V, self.GxV = lam, V, GxV
-            self.a = Vinv @ x0
-            self.b, self.c = VinvB @ v0, VinvB @ sv
+            self.lam, self.V, Vinv, VinvB, self.GxV, Pu, self.fast = eig
+            # Modal coordinates at tau = a + (e^z - 1) p - tau c / lam (z = lam tau),
+            # a = V^-1 x0, b = V^-1 B v0, c = V^-1 B sv.
+            pc = Pu @ u
+            nx = x0.size
+            self.p, self.cl = pc[:nx], pc[nx:]
+            return
+        # Else the Taylor series in s = tau / dt (Regime.taylor), or a matrix
+        # exponential for each tau where that series is not good.
+        self.R = reg.taylor
+        if self.R is not None:
+            self.M = self.R @ u[:self.R.shape[2]]                 # (K + 1, 2n)
+            self.GM = self.M @ reg.guard_blocks[0].T             # (K + 1, 2G)
+            self.powers = np.arange(self.R.shape[0])
+            self.dt = reg.dt
+
+    def _abc(self):
+        """``(a, b, c)``: the modal start, input and input slope."""
+        _, _, Vinv, VinvB, *_ = self.reg.eigen()
+        return Vinv @ self.x0, VinvB @ self.v0, VinvB @ self.sv
 
     def _modal(self, tau):
         """Modal coordinates at tau: e^z a + tau phi1(z) b + tau^2 phi2(z) c, z = lam tau."""
         z = self.lam * tau
         em1 = np.expm1(z)
+        a, b, c = self._abc()
         if np.min(np.abs(z)) > 1e-6:
             # phi1 = (e^z - 1)/z, phi2 = (e^z - 1 - z)/z^2; the round-off of phi2 is
             # eps/|z| relative, on a term of size z^2: negligible.
-            return (em1 + 1.0) * self.a + (em1 / self.lam) * self.b + \
-                ((em1 - z) / (self.lam * self.lam)) * self.c
+            return (em1 + 1.0) * a + (em1 / self.lam) * b + \
+                ((em1 - z) / (self.lam * self.lam)) * c
         tiny = np.abs(z) <= 1e-6
         zs = np.where(tiny, 1.0, z)
         phi1 = np.where(tiny, 1.0 + z / 2, em1 / zs)
         phi2 = np.where(tiny, 0.5 + z / 6, (em1 - zs) / (zs * zs))
-        return (em1 + 1.0) * self.a + tau * phi1 * self.b + tau * tau * phi2 * self.c
+        return (em1 + 1.0) * a + tau * phi1 * b + tau * tau * phi2 * c
+
+    def _change(self, tau):
+        """Modal coordinates at tau minus those at 0, where every |lam tau| > 1e-6:
+        (e^z - 1) p - tau c / lam (the same round-off as ``_modal``)."""
+        return np.expm1(self.lam * tau) * self.p - tau * self.cl
 
     def state(self, tau):
         if self.modal:
+            if tau > self.fast:
+                return self.x0 + (self.V @ self._change(tau)).real
             return (self.V @ self._modal(tau)).real
+        if self.R is not None and tau <= self.dt:
+            return (tau / self.dt) ** self.powers @ self.M
         Phi, G1, G2 = foh_matrices(self.reg.A, self.reg.B, tau)
         return Phi @ self.x0 + G1 @ self.v0 + G2 @ (self.sv * tau)
 
     def guards(self, tau):
         """All guard values and rates at tau, ``(2 G,)`` (values first)."""
-        rest = self.rest0 + tau * self.rest1
         if self.modal:
-            return (self.GxV @ self._modal(tau)).real + rest
-        return self.reg.guard_blocks[0] @ self.state(tau) + rest
+            if tau > self.fast:
+                return self.g0 + (self.GxV @ self._change(tau)).real + tau * self.rest1
+            return (self.GxV @ self._modal(tau)).real + self.rest0 + tau * self.rest1
+        if self.R is not None and tau <= self.dt:
+            return (tau / self.dt) ** self.powers @ self.GM + self.rest0 + tau * self.rest1
+        return self.reg.guard_blocks[0] @ self.state(tau) + self.rest0 + tau * self.rest1
 
 
 class _Runner:
@@ -245,16 +378,32 @@ class _Runner:
         self.layout = _Layout(system)
         # Samples where a guard can change without motion: the road jumps, or its
         # slope changes under a guard that reads the road's rate (a tire damper).
-        jumps = np.any(self.Up != self.Um, axis=0)
+        # A road jump: the one-sided samples differ by more than the road's slope
+        # explains (on a sloped road they differ by ~2 eps u', which is no jump).
+        if self.H.size:
+            slopes = np.abs(self.S)
+            room = 4 * eps * np.maximum(np.hstack([slopes[:, :1], slopes]),
+                                        np.hstack([slopes, slopes[:, -1:]]))
+        else:
+            room = np.zeros(self.Up.shape)
+        self.value_jumps = np.any(np.abs(self.Up - self.Um) > room, axis=0)
+        jumps = self.value_jumps.copy()
         if np.any(self.layout.beta[:, 0] * np.any(self.layout.R != 0, axis=1)) and self.H.size > 1:
             jumps[1:-1] |= np.any(self.S[:, 1:] != self.S[:, :-1], axis=0)
         self.jumps = jumps
+        # jumps_before[i]: the number of jump samples before sample i.
+        self.jumps_before = np.concatenate([[0], np.cumsum(jumps)])
+        # The inputs of every step stacked, (v+[k], v-[k+1], s[k]): a block's
+        # forcing and guard terms are each one product with a slice of them.
+        self.Z = np.vstack([self.Vp[:, :-1], self.Vm[:, 1:], self.S])
+        self.SV = np.vstack([self.S, np.zeros((1, self.H.size))])   # the slope of v
         # A damped tire takes a road jump as an impulse: blocks end at the jumps.
-        self.impulses = system.has_tire_damping and bool(np.any(np.any(self.Up != self.Um, axis=0)))
-        jump_idx = np.flatnonzero(np.any(self.Up != self.Um, axis=0))
+        self.impulses = system.has_tire_damping and bool(self.value_jumps.any())
+        jump_idx = np.flatnonzero(self.value_jumps)
         self.next_jump = np.append(jump_idx, self.grid.size + 1)
         self.events = []
         self.cache, self.store = {}, system.cache
+        self._pieces = {}
         if self.store is not None:
             # Regimes depend on the laws, the links and dt: that is the key.
             self.key = (tuple(law.signature() for law in system.laws),
@@ -262,6 +411,15 @@ class _Runner:
                         self.dt)
         length = max(float(np.max(np.abs(self.Up))) if self.Up.size else 0.0, 1e-3)
         self.tol = system.guard_tolerance(length)
+        self.tol2 = np.concatenate([self.tol, np.zeros_like(self.tol)])   # values, rates
+
+    def pieces(self, sigma) -> tuple:
+        """``System.indices`` of the signs sigma, kept for the run (few sign patterns recur)."""
+        key = sigma.tobytes()
+        out = self._pieces.get(key)
+        if out is None:
+            out = self._pieces[key] = self.sys.indices(sigma)
+        return out
 
     def regime(self, pieces):
         reg = self.cache.get(pieces)
@@ -278,13 +436,28 @@ class _Runner:
         return reg
 
     # --- guards -----------------------------------------------------------------
-    def guards(self, reg, X, V, S):
-        """Guard values and rates, each (G, N), for states X (2n, N), inputs V (m+1, N)
-        and road slopes S (m, N)."""
-        Gx, Gv, Gs = reg.guard_blocks
-        out = Gx @ X + Gv @ V + Gs @ S
-        ng = out.shape[0] // 2
-        return out[:ng], out[ng:]
+    def plan(self, reg, sigma):
+        """``(Gx, R)`` of a block in regime reg with guard signs sigma: the signed
+        guards plus tol and their signed rates times dt at the samples of a block
+        are ``Gx X + R Z``, R's first half at the steps' starts, its second half
+        at their ends (so that a guard crossed beyond tol is negative)."""
+        # Kept on the regime across runs of the same tolerance (a few per regime).
+        key = sigma.tobytes() + self.tol.tobytes()
+        plans = reg.plans
+        plan = plans.get(key)
+        if plan is None:
+            if len(plans) >= _PLANS_PER_REGIME:
+                plans.pop(next(iter(plans)))
+            ng, m = sigma.size, self.m
+            s2 = np.concatenate([sigma, sigma * self.dt])[:, None]
+            Gx, Gv, Gs = reg.guard_blocks
+            R = np.zeros((4 * ng, 3 * m + 2))
+            R[:2 * ng, :m + 1], R[2 * ng:, m + 1:2 * m + 2] = s2 * Gv, s2 * Gv
+            R[:2 * ng, 2 * m + 2:], R[2 * ng:, 2 * m + 2:] = s2 * Gs, s2 * Gs
+            R[:ng, m] += self.tol                       # the ones row of v+
+            R[2 * ng:3 * ng, 2 * m + 1] += self.tol     # the ones row of v-
+            plan = plans[key] = (s2 * Gx, R)
+        return plan
 
     def _guards1(self, reg, x, v, sl):
         Gx, Gv, Gs = reg.guard_blocks
@@ -309,14 +482,14 @@ class _Runner:
             # continuous, so that rate does not depend on the side taken.
             g, gd = self._guards1(reg, x, self.Vp[:, 0], S0)
             sigma = sys.signs(g, gd if _ else np.zeros_like(gd), self.tol)
-            new = self.regime(sys.indices(sigma))
+            new = self.regime(self.pieces(sigma))
             x = self._convert(x, reg, new, self.Up[:, 0])
             reg = new
         X[:, 0] = x
         regimes[0] = reg
-        j, chunk = 0, 64
+        j, chunk, last_event = 0, 64, None
         while j < G - 1:
-            if self.impulses and self.Vp[:, j].tolist() != self.Vm[:, j].tolist():
+            if self.impulses and self.value_jumps[j]:
                 x = self._impulse(x, reg, j)
                 X[:, j] = x
             if ng and j > 0 and self.jumps[j]:
@@ -331,41 +504,64 @@ class _Runner:
             if self.impulses:
                 following = self.next_jump[np.searchsorted(self.next_jump, j + 1)]
                 N = max(1, min(N, following - j))
-            Vp, Vm, S = self.Vp[:, j:j + N], self.Vm[:, j + 1:j + N + 1], self.S[:, j:j + N]
-            w = reg.G1 @ Vp + reg.G2 @ (Vm - Vp)
-            Xc = reg.propagate(x, w)
+            Z = self.Z[:, j:j + N]
+            Xb = X[:, j:j + N + 1]          # X[:, j] is x
+            reg.propagate(Z, Xb)
             stop = N
             event_step = None
             if ng:
-                sg, tol = sigma[:, None], self.tol[:, None]
-                g1, gd1 = self.guards(reg, Xc, Vm, S)
-                Xs = np.column_stack([x, Xc[:, :-1]])
-                g0, gd0 = self.guards(reg, Xs, Vp, S)
-                a0, a1 = sg * g0 + tol, sg * g1 + tol
-                bad = np.any((a1 < 0) | _hermite_dips(a0, a1, sg * gd0 * self.dt,
-                                                      sg * gd1 * self.dt), axis=0)
-                jump = np.any(a0 < 0, axis=0) & self.jumps[j:j + N]
-                jump[0] = False
-                k_ev = int(np.argmax(bad)) if bad.any() else N
-                k_jump = int(np.argmax(jump)) if jump.any() else N
+                k_ev, k_jump = self._first_event(self.plan(reg, sigma), Xb, Z, j, ng)
                 if k_ev < N and k_ev < k_jump:
                     stop, event_step = k_ev, k_ev
                 elif k_jump < N:
                     stop = k_jump
-            X[:, j + 1:j + stop + 1] = Xc[:, :stop]
             regimes[j + 1:j + stop + 1] = reg
             if stop:
-                x = Xc[:, stop - 1]
+                x = X[:, j + stop].copy()
             j += stop
-            # Longer blocks while nothing happens, shorter after an event.
-            chunk = min(2 * chunk, _CHUNK_MAX) if stop == N else max(_CHUNK_MIN, 2 * stop)
+            if stop == N:
+                chunk = min(2 * chunk, _CHUNK_MAX)   # longer blocks while nothing happens
+            elif event_step is not None and last_event is not None:
+                # The next event is likely about as far off as this one was from the
+                # last (a damper reverses every half period): a block that reaches it.
+                chunk = min(max(_CHUNK_MIN, int(_GAP_FACTOR * (j - last_event))), _CHUNK_MAX)
+            else:
+                chunk = max(_CHUNK_MIN, 2 * stop)
             if event_step is None:
                 continue
+            last_event = j
             # The step with the event: its end state in the old regime is known already.
-            x, reg, sigma = self._step(x, reg, sigma, j, x_end=Xc[:, stop])
+            x, reg, sigma = self._step(x, reg, sigma, j, x_end=X[:, j + 1].copy())
             j += 1
             X[:, j], regimes[j] = x, reg
         return self._output(X, regimes)
+
+    def _first_event(self, plan, Xb, Z, j, ng):
+        """``(k_ev, k_jump)`` in a block of N steps from sample j (N where none):
+        the first step in which a guard crosses (or dips across and back), the
+        first step that starts with a guard on its wrong side after a road jump."""
+        Gx, R = plan
+        N = Z.shape[1]
+        GX = Gx @ Xb
+        RZ = R @ Z
+        A0 = GX[:, :-1] + RZ[:2 * ng]
+        A1 = GX[:, 1:] + RZ[2 * ng:]
+        a0, a1, d0, d1 = A0[:ng], A1[:ng], A0[ng:], A1[ng:]
+        crossed = np.flatnonzero((a1 < 0).any(axis=0))
+        k_ev = int(crossed[0]) if crossed.size else N
+        # A dip needs a minimum inside the step: the rate from - to +.
+        gi, k = np.nonzero((d0[:, :k_ev] < 0) & (d1[:, :k_ev] > 0))
+        if gi.size:
+            dips = _hermite_dips(a0[gi, k], a1[gi, k], d0[gi, k], d1[gi, k])
+            if dips.any():
+                k_ev = int(k[dips].min())
+        k_jump = N
+        if self.jumps_before[j + N] > self.jumps_before[j + 1]:
+            jump = (a0 < 0).any(axis=0) & self.jumps[j:j + N]
+            jump[0] = False
+            if jump.any():
+                k_jump = int(np.argmax(jump))
+        return k_ev, k_jump
 
     def _impulse(self, x, reg, j):
         """The state after the road jump at sample j: the impulse of the tires'
@@ -388,7 +584,7 @@ class _Runner:
 
     def _switch(self, x, reg, sigma, new_sigma, time, u):
         sys = self.sys
-        before, after = sys.indices(sigma), sys.indices(new_sigma)
+        before, after = self.pieces(sigma), self.pieces(new_sigma)
         for law, i, k in zip(sys.laws, before, after):
             if i != k:
                 self.events.append(Event(float(time), law.part + sys.links[law.link].suffix,
@@ -409,9 +605,7 @@ class _Runner:
         """Step j from x, with every event in it located (x_end: the state at its end
         in the regime reg, if known)."""
         t0, h = self.grid[j], self.H[j]
-        sv = np.append(self.S[:, j], 0.0)
-        v0 = self.Vp[:, j].copy()
-        sl = self.S[:, j]
+        sv, v0, sl = self.SV[:, j], self.Vp[:, j], self.S[:, j]   # read only
         done = 0.0
         ng = len(self.tol)
         for _ in range(_MAX_EVENTS_PER_STEP):
@@ -421,13 +615,13 @@ class _Runner:
             x1 = inside.state(rest) if x_end is None else x_end
             x_end = None
             Gx = reg.guard_blocks[0]
-            gg0 = Gx @ x + inside.rest0
+            gg0 = inside.g0
             gg1 = Gx @ x1 + inside.rest0 + rest * inside.rest1
-            a0, a1 = sigma * gg0[:ng] + self.tol, sigma * gg1[:ng] + self.tol
-            d0, d1 = sigma * gg0[ng:] * rest, sigma * gg1[ng:] * rest
+            # Signed guards plus tol, signed rates times the rest of the step.
+            s2 = np.concatenate([sigma, sigma * rest])
+            A0, A1 = (s2 * gg0 + self.tol2).tolist(), (s2 * gg1 + self.tol2).tolist()
             found = []
-            for gi, (b0, b1, c0, c1) in enumerate(zip(a0.tolist(), a1.tolist(), d0.tolist(),
-                                                      d1.tolist())):
+            for gi, (b0, b1, c0, c1) in enumerate(zip(A0[:ng], A1[:ng], A0[ng:], A1[ng:])):
                 dip = b1 >= 0 and _dips(b0, b1, c0, c1)
                 if b1 < 0 or dip:
                     tau = self._locate(inside, rest, gi, sigma[gi], b0, b1, self.tol[gi],
@@ -502,13 +696,18 @@ class _Runner:
         roads_now = self._u_now
         q = X[:n]
         qd = X[n:].copy()
-        for reg in set(regimes):
-            if reg.has_fud:
-                cols = regimes == reg
-                qd[:, cols] += reg.MinvFud @ roads_now[:, cols]
+        # q' = p + M^-1 Fud u in the regimes that read the road's rate (a set of
+        # thousands of regime references only where one does).
+        if any(reg.has_fud for reg in self.cache.values()):
+            for reg in set(regimes):
+                if reg.has_fud:
+                    cols = regimes == reg
+                    qd[:, cols] += reg.MinvFud @ roads_now[:, cols]
         ud = interval_slopes(Up, Um, self.t)
-        qdd = accelerations(sys, q, qd, roads_now, ud)
-        return Run(self.t, q, qd, qdd, roads_now, ud, self.events)
+        motion = sys.law_motion(q, qd, roads_now, ud)
+        forces = law_forces(sys, motion, self.t.size)
+        qdd = accelerations(sys, q, qd, roads_now, ud, forces, motion)
+        return Run(self.t, q, qd, qdd, roads_now, ud, self.events, forces)
 
 
 # The Hermite basis on 19 points inside a step (s = 0.05 ... 0.95), one row each.
@@ -546,19 +745,18 @@ def _hermite_root(a0, a1, d0, d1, s):
 
 
 def _hermite_dips(a0, a1, d0, d1):
-    """Guards (G, N) positive at both ends of a step but dipping below zero in between.
+    """Which guards, positive at both ends of a step, dip below zero in between.
 
-    a0, a1  signed guard values at the ends (positive: the current side), (G, N)
-    d0, d1  their rates times the step length. Judged on the Hermite cubic.
+    a0, a1  signed guard values at the ends (positive: the current side), (K,)
+    d0, d1  their rates times the step length, with d0 < 0 < d1. Judged on the
+    Hermite cubic, where ``_dips`` says (the same test, one guard at a time).
     """
-    cand = (d0 < 0) & (d1 > 0) & (a0 > 0) & (a1 > 0)
-    out = np.zeros(a0.shape, dtype=bool)
-    if not cand.any():
-        return out
-    gi, k = np.nonzero(cand)
-    p = _H00 * a0[gi, k] + _H10 * d0[gi, k] + _H01 * a1[gi, k] + _H11 * d1[gi, k]
-    dips = np.any(p < 0, axis=0)
-    out[gi[dips], k[dips]] = True
+    # On the cubic p >= min(a0, a1) - 4/27 (|d0| + |d1|): no dip without that room.
+    out = (a0 > 0) & (a1 > 0) & (np.minimum(a0, a1) <= 4 / 27 * (np.abs(d0) + np.abs(d1)))
+    if out.any():
+        i = np.flatnonzero(out)
+        p = _H00 * a0[i] + _H10 * d0[i] + _H01 * a1[i] + _H11 * d1[i]
+        out[i] = np.any(p < 0, axis=0)
     return out
 
 
