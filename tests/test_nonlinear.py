@@ -56,6 +56,19 @@ def test_linear_parts_reproduce_the_linear_quarter_car_models(car):
                                    -car.bs * (res["Zs_dot"] - res["Zu_dot"]), rtol=1e-12, atol=1e-9)
 
 
+def test_damped_tire_on_a_sloped_road_reproduces_the_linear_model():
+    """A damped tire (bu > 0) feels the road's rate: a sloped road must not be
+    taken as a jump at every sample (it once made one-step blocks with a
+    one-sided impulse at each; the result drifted 2e-10 m from the linear one)."""
+    car = QC.replace(bu=300.0)
+    road = roads.bump(0.05, 3.7).at_speed(30 / 3.6)
+    lin = car.simulate(road, 3.0)
+    res = car.simulate(road, 3.0, damper=Damper(car.bs, car.bs), tire_lift_off=True)
+    assert res.events == () and res["in_contact"].all()
+    for name in car.coordinates:
+        np.testing.assert_allclose(res[name], lin[name], rtol=0, atol=1e-12)
+
+
 def test_linear_parts_reproduce_the_linear_half_car():
     road = roads.bump(0.03, 1.5)
     lin = HALF.simulate(road, speed=6.0, t_end=3.0)
