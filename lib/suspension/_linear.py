@@ -335,19 +335,23 @@ class LinearModel(Model):
         # (a corner within SNAP dt of a sample is that sample, see _sampling).
         extra = separate_breakpoints(breakpoints, t)
         grid = np.union1d(t, extra) if extra else t
+        h = np.diff(grid)   # the intervals, found once for every use below
         # One-sided road values at each grid time represent a jump on a sample exactly.
-        eps = one_sided_offset(grid)
+        eps = one_sided_offset(grid, h)
         names = self.inputs
-        m = len(names)
-        u_plus = np.empty((m + 1, grid.size))
-        u_minus = np.empty((m + 1, grid.size))
+        m, size = len(names), grid.size
+        u_plus = np.empty((m + 1, size))
+        u_minus = np.empty((m + 1, size))
         # V: the roads, their rates and gravity at the output times (u, u', g).
         V = np.empty((2 * m + (1 if gravity else 0), t.size))
         # Each road is evaluated once, at all the times it is needed.
-        times = np.concatenate([grid + eps, grid - eps, t])
+        times = np.empty(2 * size + t.size)
+        np.add(grid, eps, out=times[:size])
+        np.subtract(grid, eps, out=times[size:2 * size])
+        times[2 * size:] = t
         for j, name in enumerate(names):
             values = sample_road(name, roads[name], times)
-            u_plus[j], u_minus[j], V[j] = np.split(values, [grid.size, 2 * grid.size])
+            u_plus[j], u_minus[j], V[j] = values[:size], values[size:2 * size], values[2 * size:]
         u_plus[m] = u_minus[m] = float(gravity)
         if gravity:
             V[2 * m] = float(gravity)
@@ -355,20 +359,22 @@ class LinearModel(Model):
         x0 = np.concatenate([np.zeros(plan.n), -plan.MinvFud @ u_minus[:m, 0]])
         at = np.flatnonzero(np.isin(grid, t)) if extra else None   # output samples
         # Road rate on the interval that starts at each output time (first-order hold).
-        V[m:2 * m] = (interval_slopes(u_plus[:m, at], u_minus[:m, at], t) if extra
-                      else interval_slopes(u_plus[:m], u_minus[:m], t))
+        if extra:
+            interval_slopes(u_plus[:m, at], u_minus[:m, at], t, out=V[m:2 * m])
+        else:
+            interval_slopes(u_plus[:m], u_minus[:m], t, h, out=V[m:2 * m])
         # Every signal (q, q', q'', the model's extra signals) is linear in the
         # state, the road and gravity: one product of the modal states and the
         # road with the plan's matrices (see _lti); the roads are rows of V.
         if plan.rows is None:   # extra signals not linear: from their definitions
             coords = propagate(plan.A, plan.B, grid, u_plus, u_minus, x0, C=plan.Cx,
-                               D=plan.D[:, :V.shape[0]], v=[V], at=at)
+                               D=plan.D[:, :V.shape[0]], v=[V], at=at, h=h)
             n = plan.n
             return self._result(t, coords[:n], coords[n:2 * n], coords[2 * n:], V[:m],
                                 V[m:2 * m], gravity)
         used = min(plan.D_columns, V.shape[0])   # the inputs any signal depends on
         out = propagate(plan.A, plan.B, grid, u_plus, u_minus, x0, C=plan.C_rows,
-                        D=plan.D_rows[:, :used], v=[V[:used]], at=at)
+                        D=plan.D_rows[:, :used], v=[V[:used]], at=at, h=h)
         signals = {name: out[i] for name, i in plan.rows.items()}
         signals.update(zip(plan.input_rows, V))
         return SimulationResult(t, {name: signals[name] for name in plan.names}, plan.units)

@@ -99,7 +99,7 @@ def foh_matrices(A: np.ndarray, B: np.ndarray, h: float):
     return E[:n, :n], E[:n, n:n + m], E[:n, n + m:]
 
 
-def propagate(A, B, t, u_plus, u_minus, x0, C=None, D=None, v=None, at=None):
+def propagate(A, B, t, u_plus, u_minus, x0, C=None, D=None, v=None, at=None, h=None):
     """States at the sample times ``t``, or outputs ``C x + D v`` there.
 
     A, B     system matrices, shapes (n, n) and (n, m)
@@ -114,6 +114,7 @@ def propagate(A, B, t, u_plus, u_minus, x0, C=None, D=None, v=None, at=None):
              stacked, are the q feedthrough signals at the returned samples
              (broadcast views are fine, e.g. a constant row)
     at       optional indices of the samples to return (default: all)
+    h        optional intervals ``np.diff(t)`` [s], if the caller has them
     """
     A = np.ascontiguousarray(A, dtype=float)
     B = np.ascontiguousarray(B, dtype=float)
@@ -127,7 +128,7 @@ def propagate(A, B, t, u_plus, u_minus, x0, C=None, D=None, v=None, at=None):
         D, v = np.zeros((C.shape[0], 0)), []
     key_a = A.tobytes()
     basis = _BASES.get(key_a) or _BASES.put(key_a, _ModalBasis(A))
-    runs = _equal_step_runs(np.diff(t)) if t.size > 1 else []
+    runs = _equal_step_runs(np.diff(t) if h is None else h) if t.size > 1 else []
     key_ab = key_a + B.tobytes()
     steps = [_step(A, B, h, basis, key_ab) for _, _, h in runs]
     if basis.usable:

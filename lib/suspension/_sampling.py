@@ -36,9 +36,10 @@ def sample_road(name: str, road: Callable, t: np.ndarray) -> np.ndarray:
         raise ValueError(f"road {name} returned shape {values.shape} for times of shape "
                          f"{t.shape}; a road profile must be vectorized (use np.full_like "
                          f"for a constant height)")
-    bad = ~np.isfinite(values)
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0])
+    # One sum is finite when every value is (a quicker test than isfinite on all);
+    # only if it is not (a bad value, or an overflow) are the values looked at.
+    if not np.isfinite(np.add.reduce(values, axis=None)) and not np.all(np.isfinite(values)):
+        i = int(np.flatnonzero(~np.isfinite(values))[0])
         raise ValueError(f"road {name} returned {values[i]} m at t = {t[i]:g} s; "
                          f"road heights must be finite")
     return values
@@ -49,13 +50,17 @@ def sample_roads(roads: dict, names, t: np.ndarray) -> np.ndarray:
     return np.array([sample_road(nm, roads[nm], t) for nm in names]).reshape(len(names), -1)
 
 
-def one_sided_offset(grid: np.ndarray) -> float:
+def one_sided_offset(grid: np.ndarray, h: np.ndarray | None = None) -> float:
     """Offset [s] for reading a road just after / just before each grid time.
 
     Far below the shortest interval (1e-7 of it) yet above the rounding of the
     times themselves, so that a jump on a grid time is seen on its right side.
+    h  the intervals ``np.diff(grid)`` [s], if already at hand
     """
-    h_min = float(np.min(np.diff(grid))) if grid.size > 1 else 1.0
+    if grid.size > 1:
+        h_min = float(np.min(np.diff(grid) if h is None else h))
+    else:
+        h_min = 1.0
     return max(1e-7 * h_min, 64 * float(np.spacing(max(abs(float(grid[-1])), 1.0))))
 
 
@@ -67,12 +72,13 @@ def separate_breakpoints(breakpoints, t: np.ndarray, drop_near_samples: bool = T
     docstring). The nonlinear integrator keeps them (its segments may end
     anywhere).
     """
-    dt = float(np.min(np.diff(t))) if t.size > 1 else 1.0
-    tol = SNAP * dt
+    tol = None   # SNAP dt, found at the first breakpoint inside the grid
     kept = []
     for bp in sorted(float(b) for b in breakpoints):
         if not t[0] < bp < t[-1]:
             continue
+        if tol is None:
+            tol = SNAP * float(np.min(np.diff(t)))
         k = np.searchsorted(t, bp)
         near = min(abs(bp - t[k - 1]), abs(t[k] - bp)) if drop_near_samples else np.inf
         if near > tol and (not kept or bp - kept[-1] > tol):
@@ -80,17 +86,22 @@ def separate_breakpoints(breakpoints, t: np.ndarray, drop_near_samples: bool = T
     return kept
 
 
-def interval_slopes(u_plus: np.ndarray, u_minus: np.ndarray, t: np.ndarray) -> np.ndarray:
+def interval_slopes(u_plus: np.ndarray, u_minus: np.ndarray, t: np.ndarray,
+                    h: np.ndarray | None = None, out: np.ndarray | None = None) -> np.ndarray:
     """Road rate [m/s] on the interval that starts at each sample (first-order hold).
 
     u_plus, u_minus  road just after / just before each time of ``t``, shape (m, N)
+    h                the intervals ``np.diff(t)`` [s], if already at hand
+    out              optional array of shape (m, N) to write the rates into
     The last sample repeats the last interval's slope.
     """
-    rates = np.zeros(u_plus.shape)
+    rates = np.empty(u_plus.shape) if out is None else out
     if t.size > 1 and u_plus.shape[0]:
-        slope = (u_minus[:, 1:] - u_plus[:, :-1]) / np.diff(t)
-        rates[:, :-1] = slope
+        slope = np.subtract(u_minus[:, 1:], u_plus[:, :-1], out=rates[:, :-1])
+        np.divide(slope, np.diff(t) if h is None else h, out=slope)
         rates[:, -1] = slope[:, -1]
+    else:
+        rates[...] = 0.0
     return rates
 
 

@@ -47,7 +47,12 @@ class TimeProfile:
 
     def __call__(self, t):
         t = np.asarray(t, dtype=float)
-        return np.asarray(self._func(t), dtype=float) + np.zeros_like(t)
+        values = np.asarray(self._func(t), dtype=float)
+        # A fresh array of t's shape as it is; a constant (or an alias of t) is
+        # broadcast into one (a second pass only then).
+        if values.shape == t.shape and not np.may_share_memory(values, t):
+            return values
+        return values + np.zeros_like(t)
 
     def __repr__(self):
         return f"TimeProfile({self.description})"
@@ -69,7 +74,9 @@ def delayed(road: Callable, delay: float) -> TimeProfile:
     """
     delay = check_value("roads.delayed", "delay", delay, "s", allow_zero=True)
     corners = tuple(b + delay for b in getattr(road, "breakpoints", ()))
-    return TimeProfile(lambda t: road(t - delay), breakpoints=corners,
+    # A TimeProfile's own function, called directly: one profile call, not two.
+    func = road._func if type(road).__call__ is TimeProfile.__call__ else road
+    return TimeProfile(lambda t: func(t - delay), breakpoints=corners,
                        description=f"{getattr(road, 'description', 'road')}, {delay:g} s later")
 
 
