@@ -28,13 +28,14 @@ repeated simulation of the same model costs no set-up.
 
 from __future__ import annotations
 
+import sys
 import threading
 
 import numpy as np
 from scipy import linalg, signal
 from scipy.linalg import blas
 
-__all__ = ["foh_matrices", "propagate"]
+__all__ = ["foh_matrices", "propagate", "result_array"]
 
 # Above this condition number of the eigenvector matrix the modal recursion
 # could lose more than ~1e-8 of relative accuracy; use the direct loop instead.
@@ -86,6 +87,45 @@ def _scratch(name: str, shape, dtype=float) -> np.ndarray:
     if buf is None or buf.size < size:
         buf = pool[(name, np.dtype(dtype))] = np.empty(size, dtype)
     return buf[:size].reshape(shape)
+
+
+# Memory for results (the output rows a caller keeps): buffers whose last array
+# has died are handed out again, already mapped, instead of fresh pages (at
+# 10,000 samples a page fault per 4 kB of a fresh result costs more than
+# computing it). Every value is computed anew; only the memory is reused.
+_RESULT_BUFFERS = 8              # buffers kept at most
+_RESULT_LIMIT = 1 << 26          # bytes per buffer at most; larger ones are not kept
+_results: list = []
+_results_lock = threading.Lock()
+# References to a pooled buffer nobody else holds: the list's, the loop
+# variable's and getrefcount's own argument.
+_UNUSED_REFS = 3
+
+
+def result_array(shape) -> np.ndarray:
+    """An uninitialized float array of ``shape`` for a result the caller keeps.
+
+    Its memory is a kept buffer no array refers to any more (numpy views keep
+    their base alive, so a buffer is free only when every array on it is
+    gone), or a new buffer that is then kept.
+    """
+    size = int(np.prod(shape))
+    if size * 8 > _RESULT_LIMIT:
+        return np.empty(shape)
+    with _results_lock:
+        free = None    # the first free buffer of another size
+        for i in range(len(_results)):
+            buf = _results[i]
+            if sys.getrefcount(buf) == _UNUSED_REFS:
+                if size <= buf.size <= 2 * size:
+                    return buf[:size].reshape(shape)
+                free = i if free is None else free
+        if len(_results) >= _RESULT_BUFFERS:
+            # Forget a free buffer if there is one, else the oldest (its arrays keep it).
+            del _results[0 if free is None else free]
+        buf = np.empty(size)
+        _results.append(buf)
+        return buf.reshape(shape)
 
 
 def foh_matrices(A: np.ndarray, B: np.ndarray, h: float):
@@ -338,26 +378,64 @@ class _ModalBasis:
             Y = Y[:, at]
         # C x = Re(W y) = [Re W, -Im W] @ [Re y; Im y], written into ``out`` span by
         # span; a direct piece's span is Re(W c mu^k) + Re(W yp) from the table.
-        out = np.empty((W.shape[0], Y.shape[1]))
+        out = result_array((W.shape[0], Y.shape[1]))
         WY = np.hstack([W.real, -W.imag])
+        # + D v only from the first row with a nonzero D on (the rows are ordered so).
+        rows = np.flatnonzero(np.any(D != 0, axis=1)) if v and D.shape[1] else ()
+        j = int(rows[0]) if len(rows) else None
+        V = (v[0] if len(v) == 1 else np.vstack(v)) if j is not None else None
+        if not direct:
+            np.matmul(WY, Y, out=out)
+            if j is not None:
+                _add_feedthrough(out, D, V, j)
+            return out
         col = 0
         for first, K, step, c, yp in direct:
             if first > col:
-                np.matmul(WY, Y[:, col:first], out=out[:, col:first])
-            Wc = W * c
-            coefficients = np.hstack([Wc.real, -Wc.imag, (W @ yp).real[:, None]])
-            np.matmul(coefficients, step.real_powers(K), out=out[:, first:first + K])
+                _state_span(out, WY, Y, D, V, j, col, first)
+            _direct_span(out, W, D, V, j, first, K, step, c, yp)
             col = first + K
         if col < out.shape[1]:
-            np.matmul(WY, Y[:, col:], out=out[:, col:])
-        # + D v, added in place by BLAS (beta = 1) on out^T (a Fortran-order view
-        # of the C-order out, so the inputs are not stacked into a copy), and only
-        # from the first row with a nonzero D on.
-        rows = np.flatnonzero(np.any(D != 0, axis=1)) if v and D.shape[1] else ()
-        if len(rows):
-            j = int(rows[0])
-            V = v[0] if len(v) == 1 else np.vstack(v)
-            out_t = blas.dgemm(1.0, V.T, D[j:].T, 1.0, out[j:].T, overwrite_c=True)
-            if not np.shares_memory(out_t, out):
-                out[j:] = out_t.T
+            _state_span(out, WY, Y, D, V, j, col, out.shape[1])
         return out
+
+
+def _add_feedthrough(out, D, V, j):
+    """``out[j:] += D[j:] V``, in place by BLAS (beta = 1) on out^T: a Fortran-order
+    view of the C-order ``out``, so the inputs are not stacked into a copy."""
+    out_t = blas.dgemm(1.0, V.T, D[j:].T, 1.0, out[j:].T, overwrite_c=True)
+    if not np.shares_memory(out_t, out):
+        out[j:] = out_t.T
+
+
+def _state_span(out, WY, Y, D, V, j, c0, c1):
+    """Columns c0..c1-1 of the output from the stored modal states, plus D v."""
+    np.matmul(WY, Y[:, c0:c1], out=out[:, c0:c1])
+    if j is not None:
+        out[j:, c0:c1] += D[j:] @ V[:, c0:c1]
+
+
+def _direct_span(out, W, D, V, j, first, K, step, c, yp):
+    """Columns first..first+K-1 from the mu^k table: Re(W c mu^k) + Re(W yp) + D v.
+
+    The inputs v are constant over a constant piece except where a road is read
+    at a jump or starts a slope (its last sample, typically): D v of the first
+    column goes into the constant coefficient, and only the columns whose v
+    differs are formed again with their own v.
+    """
+    Wc = W * c
+    coefficients = np.hstack([Wc.real, -Wc.imag, (W @ yp).real[:, None]])
+    table = step.real_powers(K)
+    span = out[:, first:first + K]
+    if j is None:
+        np.matmul(coefficients, table, out=span)
+        return
+    v0 = V[:, first]
+    differs = np.flatnonzero(np.any(V[:, first:first + K] != v0[:, None], axis=0))
+    folded = coefficients.copy()
+    folded[j:, -1] += D[j:] @ v0
+    np.matmul(folded, table, out=span)
+    if differs.size:
+        k = first + differs
+        redo = coefficients[j:] @ table[:, differs] + D[j:] @ V[:, k]
+        out[j:, k] = redo
