@@ -28,7 +28,7 @@ import numpy as np
 import sympy as sm
 from scipy import linalg, optimize
 
-from ._lti import propagate
+from ._lti import _scratch, propagate, result_array
 from ._model import Model, check_value
 from ._sampling import (interval_slopes, one_sided_offset, sample_road,  # noqa: F401
                         separate_breakpoints)
@@ -333,19 +333,22 @@ class LinearModel(Model):
         plan = self._signal_plan()
         # Integrate on the output grid plus any corner of the road between samples
         # (a corner within SNAP dt of a sample is that sample, see _sampling).
-        extra = separate_breakpoints(breakpoints, t)
+        h = np.diff(t)   # the intervals, found once for every use below
+        extra = separate_breakpoints(breakpoints, t, h=h)
         grid = np.union1d(t, extra) if extra else t
-        h = np.diff(grid)   # the intervals, found once for every use below
+        if extra:
+            h = np.diff(grid)
         # One-sided road values at each grid time represent a jump on a sample exactly.
         eps = one_sided_offset(grid, h)
         names = self.inputs
         m, size = len(names), grid.size
-        u_plus = np.empty((m + 1, size))
-        u_minus = np.empty((m + 1, size))
-        # V: the roads, their rates and gravity at the output times (u, u', g).
-        V = np.empty((2 * m + (1 if gravity else 0), t.size))
+        # Work arrays (reused, see _lti._scratch), and V, whose rows are signals of
+        # the result: the roads, their rates and gravity at the output times (u, u', g).
+        u_plus = _scratch("road just after", (m + 1, size))
+        u_minus = _scratch("road just before", (m + 1, size))
+        V = result_array((2 * m + (1 if gravity else 0), t.size))
         # Each road is evaluated once, at all the times it is needed.
-        times = np.empty(2 * size + t.size)
+        times = _scratch("road times", (2 * size + t.size,))
         np.add(grid, eps, out=times[:size])
         np.subtract(grid, eps, out=times[size:2 * size])
         times[2 * size:] = t
@@ -547,25 +550,29 @@ class _SignalPlan:
 def _extra_coefficients(model, n, m):
     """``{name: (coefficients, unit)}`` of the model's extra signals over
     (q, q', q'', u, u'), or None if they are not linear (checked on a random
-    vector to 1e-12 of the terms' size)."""
+    vector to 1e-12 of the terms' size).
+
+    One call of ``_extra_signals`` on the unit vectors and the random vector
+    side by side (it works elementwise, as on time series): the first columns
+    give the coefficients, the last is the check.
+    """
     width = 3 * n + 2 * m
-    unit_vectors = np.eye(width)
-
-    def call(columns):
-        def named(names, offset):
-            return {name: columns[offset + i] for i, name in enumerate(names)}
-        return model._extra_signals(named(model.coordinates, 0), named(model.coordinates, n),
-                                    named(model.coordinates, 2 * n), named(model.inputs, 3 * n),
-                                    named(model.inputs, 3 * n + m))
-
-    probe = call(unit_vectors)
-    coefficients = {name: (np.broadcast_to(np.asarray(values, float), (width,)).copy(), unit)
-                    for name, (values, unit) in probe.items()}
-    s = np.random.default_rng(0).uniform(-1.0, 1.0, (width, 1))
-    for name, (values, _unit) in call(s).items():
-        c = coefficients[name][0]
-        if abs(float(np.asarray(values).ravel()[0]) - c @ s[:, 0]) > 1e-12 * (np.abs(c) @ np.abs(s[:, 0])):
+    s = np.random.default_rng(0).uniform(-1.0, 1.0, width)
+    columns = np.hstack([np.eye(width), s[:, None]])
+    named = {}
+    for offset, names in ((0, model.coordinates), (n, model.coordinates),
+                          (2 * n, model.coordinates), (3 * n, model.inputs),
+                          (3 * n + m, model.inputs)):
+        named[offset] = {name: columns[offset + i] for i, name in enumerate(names)}
+    probe = model._extra_signals(named[0], named[n], named[2 * n], named[3 * n],
+                                 named[3 * n + m])
+    coefficients = {}
+    for name, (values, unit) in probe.items():
+        values = np.broadcast_to(np.asarray(values, float), (width + 1,))
+        c = values[:width].copy()
+        if abs(float(values[width]) - c @ s) > 1e-12 * (np.abs(c) @ np.abs(s)):
             return None
+        coefficients[name] = (c, unit)
     return coefficients
 
 

@@ -46,6 +46,8 @@ _SHORT_RUN = 16
 # Constant-input runs at least this long use the closed form (mu^k from a table).
 _CLOSED_FORM = 64
 _POWER_BLOCK = 128
+# Columns per block of a constant piece's outputs (see _direct_span).
+_DIRECT_BLOCK = 256
 # Samples per block of the block-wise products (small temporaries, reused).
 _BLOCK = 4096
 # Cached bases and step matrices (a bounded number: sweeps create many models).
@@ -89,43 +91,55 @@ def _scratch(name: str, shape, dtype=float) -> np.ndarray:
     return buf[:size].reshape(shape)
 
 
-# Memory for results (the output rows a caller keeps): buffers whose last array
-# has died are handed out again, already mapped, instead of fresh pages (at
-# 10,000 samples a page fault per 4 kB of a fresh result costs more than
-# computing it). Every value is computed anew; only the memory is reused.
-_RESULT_BUFFERS = 8              # buffers kept at most
-_RESULT_LIMIT = 1 << 26          # bytes per buffer at most; larger ones are not kept
-_results: list = []
-_results_lock = threading.Lock()
-# References to a pooled buffer nobody else holds: the list's, the loop
-# variable's and getrefcount's own argument.
-_UNUSED_REFS = 3
+class _Recycler:
+    """Large float arrays on memory that stays mapped between calls.
+
+    A buffer whose last array has died is handed out again, instead of fresh
+    pages: at 10,000 samples a page fault per 4 kB of a fresh array costs more
+    than computing what goes in it. Every value is computed anew; only the
+    memory is reused. A buffer is free when no array refers to it any more
+    (numpy views keep their base alive), read from its reference count.
+    """
+
+    # References to a kept buffer nobody else holds: the list's, the loop
+    # variable's and getrefcount's own argument.
+    UNUSED = 3
+
+    def __init__(self, buffers: int, limit: int = 1 << 26):
+        self.buffers = buffers      # buffers kept at most
+        self.limit = limit          # bytes per buffer at most; larger ones are not kept
+        self._kept: list = []
+        self._lock = threading.Lock()
+
+    def array(self, shape) -> np.ndarray:
+        """An uninitialized float array of ``shape``."""
+        size = int(np.prod(shape))
+        if size * 8 > self.limit:
+            return np.empty(shape)
+        with self._lock:
+            kept = self._kept
+            free = None    # the first free buffer of another size
+            for i in range(len(kept)):
+                buf = kept[i]
+                if sys.getrefcount(buf) == self.UNUSED:
+                    if size <= buf.size <= 2 * size:
+                        return buf[:size].reshape(shape)
+                    free = i if free is None else free
+            if len(kept) >= self.buffers:
+                # Forget a free buffer if there is one, else the oldest (its arrays keep it).
+                del kept[0 if free is None else free]
+            buf = np.empty(size)
+            kept.append(buf)
+            return buf.reshape(shape)
+
+
+_RESULTS = _Recycler(8)   # output rows of the results callers keep
 
 
 def result_array(shape) -> np.ndarray:
-    """An uninitialized float array of ``shape`` for a result the caller keeps.
-
-    Its memory is a kept buffer no array refers to any more (numpy views keep
-    their base alive, so a buffer is free only when every array on it is
-    gone), or a new buffer that is then kept.
-    """
-    size = int(np.prod(shape))
-    if size * 8 > _RESULT_LIMIT:
-        return np.empty(shape)
-    with _results_lock:
-        free = None    # the first free buffer of another size
-        for i in range(len(_results)):
-            buf = _results[i]
-            if sys.getrefcount(buf) == _UNUSED_REFS:
-                if size <= buf.size <= 2 * size:
-                    return buf[:size].reshape(shape)
-                free = i if free is None else free
-        if len(_results) >= _RESULT_BUFFERS:
-            # Forget a free buffer if there is one, else the oldest (its arrays keep it).
-            del _results[0 if free is None else free]
-        buf = np.empty(size)
-        _results.append(buf)
-        return buf.reshape(shape)
+    """An uninitialized float array of ``shape`` for a result the caller keeps,
+    on recycled memory (see :class:`_Recycler`)."""
+    return _RESULTS.array(shape)
 
 
 def foh_matrices(A: np.ndarray, B: np.ndarray, h: float):
@@ -220,35 +234,48 @@ class _Step:
             self.closed_form = bool(np.all(np.abs(self.one_minus_mu) > 1e-3))
             self.P_plus_T = _interleave(basis.Vinv @ (self.G1 - self.G2))
             self.P_minus_T = _interleave(basis.Vinv @ self.G2)
+            self._block_table = self._block_powers = None   # made when first needed
 
 
     def powers(self, K: int) -> np.ndarray:
-        """``mu^k`` for k = 1..K, shape (r, K), as exp(lambda h k) to a few ulps.
-
-        Built as exp(lambda h B i) exp(lambda h j) with k = B i + j (two short
-        exponential tables); the last few tables are kept (``_POWERS``).
-        """
+        """``mu^k`` for k = 1..K, shape (r, K), as exp(lambda h k) to a few ulps
+        (a view of a cached table, see :func:`_power_products`)."""
         table = _POWERS.get(id(self))
         if table is None or table[0] is not self or table[1].shape[1] < K:
-            blocks = K // _POWER_BLOCK + 1
-            lo = np.exp(self.lam_h[:, None] * np.arange(_POWER_BLOCK))
-            hi = np.exp(self.lam_h[:, None] * (_POWER_BLOCK * np.arange(blocks)))
-            pw = (hi[:, :, None] * lo[:, None, :]).reshape(self.mu.size, -1)[:, 1:K + 1]
-            table = _POWERS.put(id(self), (self, pw))
+            table = _POWERS.put(id(self), (self, _power_products(self.lam_h, K).copy()))
         return table[1][:, :K]
 
-    def real_powers(self, K: int) -> np.ndarray:
-        """``[Re mu^k; Im mu^k; 1]`` for k = 1..K, shape (2r + 1, K) (a view of a
-        cached table): with coefficients ``[Re c, -Im c, d]`` one real product
-        gives ``Re(c mu^k) + d`` for every output at once."""
-        table = _POWERS.get((id(self), "real"))
-        if table is None or table[0] is not self or table[1].shape[1] < K:
-            pw = self.powers(K)
-            r = pw.shape[0]
-            real = np.empty((2 * r + 1, K))
-            real[:r], real[r:2 * r], real[2 * r] = pw.real, pw.imag, 1.0
-            table = _POWERS.put((id(self), "real"), (self, real))
-        return table[1][:, :K]
+    def block_table(self) -> np.ndarray:
+        """``[Re mu^l; Im mu^l; 1]`` for l = 1..B (B = _DIRECT_BLOCK), shape (2r + 1, B):
+        with coefficients ``[Re c, -Im c, d]`` one real product gives
+        ``Re(c mu^l) + d`` for every output at once."""
+        if self._block_table is None:
+            r = self.mu.size
+            lo = np.exp(self.lam_h[:, None] * np.arange(1, _DIRECT_BLOCK + 1))
+            table = np.empty((2 * r + 1, _DIRECT_BLOCK))
+            table[:r], table[r:2 * r], table[2 * r] = lo.real, lo.imag, 1.0
+            self._block_table = table
+        return self._block_table
+
+    def block_powers(self, count: int) -> np.ndarray:
+        """``mu^(B i)`` for i = 0..count-1 (B = _DIRECT_BLOCK), shape (r, count)."""
+        if self._block_powers is None or self._block_powers.shape[1] < count:
+            self._block_powers = np.exp(self.lam_h[:, None] * (_DIRECT_BLOCK * np.arange(count)))
+        return self._block_powers[:, :count]
+
+
+def _power_products(lam_h, K):
+    """``exp(lambda h k)`` for k = 1..K, shape (r, K), a view of a work array.
+
+    Built as exp(lambda h B i) exp(lambda h j) with k = B i + j (two short
+    exponential tables, B = _POWER_BLOCK), a few ulps from the exponential.
+    """
+    blocks = K // _POWER_BLOCK + 1
+    lo = np.exp(lam_h[:, None] * np.arange(_POWER_BLOCK))
+    hi = np.exp(lam_h[:, None] * (_POWER_BLOCK * np.arange(blocks)))
+    pw = _scratch("power products", (lam_h.size, blocks, _POWER_BLOCK), complex)
+    np.multiply(hi[:, :, None], lo[:, None, :], out=pw)
+    return pw.reshape(lam_h.size, -1)[:, 1:K + 1]
 
 
 def _pieces(u_plus, u_minus, a, b):
@@ -341,9 +368,7 @@ class _ModalBasis:
             if step.closed_form:
                 # One mu^k table long enough for every constant piece of the run.
                 longest = max((c1 - c0 for c0, c1, constant in pieces if constant), default=0)
-                if longest >= _CLOSED_FORM and at is None:
-                    step.real_powers(longest)
-                elif longest >= _CLOSED_FORM:
+                if longest >= _CLOSED_FORM and at is not None:
                     step.powers(longest)
             for c0, c1, constant in pieces:
                 ya = Y[:r, a + c0] + 1j * Y[r:, a + c0]
@@ -355,7 +380,7 @@ class _ModalBasis:
                     yp = g0 / step.one_minus_mu
                     if at is None:
                         direct.append((a + c0 + 1, c1 - c0, step, ya - yp, yp))
-                        y_end = yp + step.powers(c1 - c0)[:, -1] * (ya - yp)
+                        y_end = yp + np.exp(step.lam_h * (c1 - c0)) * (ya - yp)
                         Y[:r, a + c1], Y[r:, a + c1] = y_end.real, y_end.imag
                         continue
                     y = _scratch("modal response", (r, c1 - c0), complex)
@@ -416,26 +441,40 @@ def _state_span(out, WY, Y, D, V, j, c0, c1):
 
 
 def _direct_span(out, W, D, V, j, first, K, step, c, yp):
-    """Columns first..first+K-1 from the mu^k table: Re(W c mu^k) + Re(W yp) + D v.
+    """Columns first..first+K-1 of a constant piece: Re(W c mu^k) + Re(W yp) + D v,
+    k = 1..K, without a table as long as the piece.
 
-    The inputs v are constant over a constant piece except where a road is read
-    at a jump or starts a slope (its last sample, typically): D v of the first
-    column goes into the constant coefficient, and only the columns whose v
-    differs are formed again with their own v.
+    With k = B i + l (B = _DIRECT_BLOCK, l = 1..B), mu^k = mu^(B i) mu^l: block i
+    of B columns is its own coefficients ``W c mu^(B i)`` times the step's
+    short table of mu^l, and all blocks are one batched product written
+    straight into ``out``. The inputs v are constant over the piece except
+    where a road is read at a jump or starts a slope (its last sample,
+    typically): D v of the first column goes into the constant term, and
+    only the columns whose v differs are formed again with their own v.
     """
+    p, r = W.shape
+    d = (W @ yp).real
+    differs = ()
+    if j is not None:
+        v0 = V[:, first]
+        differs = np.flatnonzero(np.any(V[:, first:first + K] != v0[:, None], axis=0))
+        plain, d = d, d.copy()
+        d[j:] += D[j:] @ v0
+    blocks, rest = divmod(K, _DIRECT_BLOCK)
     Wc = W * c
-    coefficients = np.hstack([Wc.real, -Wc.imag, (W @ yp).real[:, None]])
-    table = step.real_powers(K)
-    span = out[:, first:first + K]
-    if j is None:
-        np.matmul(coefficients, table, out=span)
-        return
-    v0 = V[:, first]
-    differs = np.flatnonzero(np.any(V[:, first:first + K] != v0[:, None], axis=0))
-    folded = coefficients.copy()
-    folded[j:, -1] += D[j:] @ v0
-    np.matmul(folded, table, out=span)
-    if differs.size:
-        k = first + differs
-        redo = coefficients[j:] @ table[:, differs] + D[j:] @ V[:, k]
-        out[j:, k] = redo
+    scaled = Wc[None] * step.block_powers(blocks + 1).T[:, None, :]   # (blocks + 1, p, r)
+    coefficients = _scratch("block coefficients", (blocks + 1, p, 2 * r + 1))
+    coefficients[:, :, :r], coefficients[:, :, r:2 * r] = scaled.real, -scaled.imag
+    coefficients[:, :, 2 * r] = d
+    table = step.block_table()
+    if blocks:
+        span = out[:, first:first + blocks * _DIRECT_BLOCK]
+        np.matmul(coefficients[:blocks], table,
+                  out=span.reshape(p, blocks, _DIRECT_BLOCK).transpose(1, 0, 2))
+    if rest:
+        start = first + blocks * _DIRECT_BLOCK
+        np.matmul(coefficients[blocks], table[:, :rest], out=out[:, start:start + rest])
+    if len(differs):
+        cols = first + differs
+        mu_k = np.exp(step.lam_h[:, None] * (differs + 1))
+        out[j:, cols] = ((Wc[j:] @ mu_k).real + plain[j:, None]) + D[j:] @ V[:, cols]

@@ -64,13 +64,14 @@ def one_sided_offset(grid: np.ndarray, h: np.ndarray | None = None) -> float:
     return max(1e-7 * h_min, 64 * float(np.spacing(max(abs(float(grid[-1])), 1.0))))
 
 
-def separate_breakpoints(breakpoints, t: np.ndarray, drop_near_samples: bool = True) -> list:
+def separate_breakpoints(breakpoints, t: np.ndarray, drop_near_samples: bool = True,
+                         h: np.ndarray | None = None) -> list:
     """Sorted breakpoints inside the grid ``t``, merged when closer than SNAP dt.
 
     With ``drop_near_samples`` also without those within SNAP dt of a sample
     time: the sample itself then represents the corner (see the module
     docstring). The nonlinear integrator keeps them (its segments may end
-    anywhere).
+    anywhere). h  the intervals ``np.diff(t)`` [s], if already at hand.
     """
     tol = None   # SNAP dt, found at the first breakpoint inside the grid
     kept = []
@@ -78,7 +79,7 @@ def separate_breakpoints(breakpoints, t: np.ndarray, drop_near_samples: bool = T
         if not t[0] < bp < t[-1]:
             continue
         if tol is None:
-            tol = SNAP * float(np.min(np.diff(t)))
+            tol = SNAP * float(np.min(np.diff(t) if h is None else h))
         k = np.searchsorted(t, bp)
         near = min(abs(bp - t[k - 1]), abs(t[k] - bp)) if drop_near_samples else np.inf
         if near > tol and (not kept or bp - kept[-1] > tol):

@@ -317,8 +317,8 @@ class HalfCar(LinearModel):
             # The integrator's segments may end anywhere, also next to a sample.
             return self._simulate_nonlinear(roads, t, g, separate_breakpoints(
                 corners, t, drop_near_samples=False))
-        return self._simulate_linear(roads, t, gravity=g,
-                                     breakpoints=separate_breakpoints(corners, t))
+        # (_simulate_linear separates the corners from the samples itself.)
+        return self._simulate_linear(roads, t, gravity=g, breakpoints=corners)
 
     def frequency_response(self, f, speed=None) -> FrequencyResponse:
         """Steady-state response to a harmonic road ``Re(exp(2 pi i f t))`` [m].
