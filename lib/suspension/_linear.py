@@ -215,14 +215,24 @@ class LinearModel(Model):
 
         The inputs are the road heights followed by gravity [m/s^2].
         """
+        A, B, _ = self._state_matrices()
+        return A, B
+
+    def _state_matrices(self):
+        """``(A, B, M^-1)``: the state space and the inverse mass matrix it was made with."""
         M, C, K, Fu, Fud, G = self._numeric()
-        n = M.shape[0]
+        n, m = Fu.shape
         Minv = linalg.inv(M)
         F = np.hstack([Fu, G])
-        Fd = np.hstack([Fud, np.zeros((n, 1))])
-        A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ C]])
-        B = np.vstack([Minv @ Fd, Minv @ (F - C @ Minv @ Fd)])
-        return A, B
+        Fd = np.zeros((n, m + 1))
+        Fd[:, :m] = Fud
+        A = np.zeros((2 * n, 2 * n))
+        A[:n, n:] = np.eye(n)
+        A[n:, :n], A[n:, n:] = -Minv @ K, -Minv @ C
+        B = np.empty((2 * n, m + 1))
+        B[:n] = Minv @ Fd
+        B[n:] = Minv @ (F - C @ Minv @ Fd)
+        return A, B, Minv
 
     # --- statics and stability ------------------------------------------------
     def static_equilibrium(self, g: float = GRAVITY) -> dict:
@@ -482,8 +492,7 @@ class _SignalPlan:
         M, C, K, Fu, Fud, G = model._numeric()
         n, m = M.shape[0], Fu.shape[1]
         self.n = n
-        self.A, self.B = model.state_space()
-        Minv = linalg.inv(M)
+        self.A, self.B, Minv = model._state_matrices()
         self.MinvFud = Minv @ Fud
         Cx = np.zeros((3 * n, 2 * n))
         D = np.zeros((3 * n, 2 * m + 1))    # acting on (u, u', g)
@@ -500,16 +509,9 @@ class _SignalPlan:
         self._plan_rows(model, n, m)
 
     def _plan_rows(self, model, n, m):
-        units = {}
-        coordinate_rows = []   # (name, row of (q, q', q''))
-        for i, name in enumerate(model.coordinates):
-            unit = model._coordinate_unit(name)
-            for k, (suffix, per) in enumerate((("", ""), ("_dot", "/s"), ("_ddot", "/s^2"))):
-                coordinate_rows.append((name + suffix, k * n + i))
-                units[name + suffix] = unit + per
-        self.input_rows = [*model.inputs, *(f"{name}_dot" for name in model.inputs)]
-        for name in model.inputs:
-            units[name], units[f"{name}_dot"] = "m", "m/s"
+        layout = _layout(type(model))
+        units = dict(layout["units"])
+        self.input_rows = layout["input_rows"]
         # The signals (q, q', q'', u, u') as S @ (x, u, u', g).
         width = 3 * n + 2 * m
         S = np.zeros((width, 2 * n + 2 * m + 1))
@@ -518,23 +520,23 @@ class _SignalPlan:
         extra = _extra_coefficients(model, n, m)
         self.rows = None
         if extra is not None:
-            rows = np.zeros((len(coordinate_rows) + len(extra), width))
-            for j, (_name, i) in enumerate(coordinate_rows):
-                rows[j, i] = 1.0
-            for j, (name, (coefficients, unit)) in enumerate(extra.items()):
-                rows[len(coordinate_rows) + j] = coefficients
-                units[name] = unit
-            full = rows @ S
-            names = [name for name, _ in coordinate_rows] + list(extra)
+            names = layout["coordinate_names"] + list(extra)
+            k = len(layout["coordinate_names"])
+            full = np.empty((len(names), S.shape[1]))
+            full[:k] = S[layout["coordinate_index"]]    # q, q', q'' themselves
+            if extra:
+                full[k:] = np.array([c for c, _unit in extra.values()]) @ S
+            units.update((name, unit) for name, (_c, unit) in extra.items())
             unique = {}    # coefficients -> row; rows without road terms first
-            with_road = np.any(full[:, 2 * n:] != 0, axis=1)
+            road = full[:, 2 * n:] != 0
+            with_road = road.any(axis=1)
             for j in np.argsort(with_road, kind="stable").tolist():
                 unique.setdefault(full[j].tobytes(), j)
             order = list(unique.values())
             index = {j: i for i, j in enumerate(order)}
             self.rows = {name: index[unique[full[j].tobytes()]] for j, name in enumerate(names)}
             self.C_rows = np.ascontiguousarray(full[order, :2 * n])
-            used = np.flatnonzero(np.any(full[:, 2 * n:] != 0, axis=0))
+            used = np.flatnonzero(road.any(axis=0))
             self.D_columns = int(used[-1]) + 1 if used.size else 0
             self.D_rows = np.ascontiguousarray(full[order, 2 * n:])
         else:
@@ -545,6 +547,25 @@ class _SignalPlan:
                 units[name] = unit
         self.units = units
         self.names = list(units)
+
+
+@functools.cache
+def _layout(cls) -> dict:
+    """What the signal plan of every model of ``cls`` shares: the coordinate
+    signals' names, their rows of (q, q', q''), the units of the coordinate and
+    road signals, and the road signals' names."""
+    n = len(cls.coordinates)
+    names, index, units = [], [], {}
+    for i, name in enumerate(cls.coordinates):
+        unit = cls._coordinate_unit(name)
+        for k, (suffix, per) in enumerate((("", ""), ("_dot", "/s"), ("_ddot", "/s^2"))):
+            names.append(name + suffix)
+            index.append(k * n + i)
+            units[name + suffix] = unit + per
+    for name in cls.inputs:
+        units[name], units[f"{name}_dot"] = "m", "m/s"
+    return {"coordinate_names": names, "coordinate_index": np.array(index), "units": units,
+            "input_rows": [*cls.inputs, *(f"{name}_dot" for name in cls.inputs)]}
 
 
 def _extra_coefficients(model, n, m):
@@ -568,7 +589,9 @@ def _extra_coefficients(model, n, m):
                                  named[3 * n + m])
     coefficients = {}
     for name, (values, unit) in probe.items():
-        values = np.broadcast_to(np.asarray(values, float), (width + 1,))
+        values = np.asarray(values, float)
+        if values.shape != (width + 1,):
+            values = np.broadcast_to(values, (width + 1,))
         c = values[:width].copy()
         if abs(float(values[width]) - c @ s) > 1e-12 * (np.abs(c) @ np.abs(s)):
             return None

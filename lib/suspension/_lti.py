@@ -28,6 +28,7 @@ repeated simulation of the same model costs no set-up.
 
 from __future__ import annotations
 
+import math
 import sys
 import threading
 
@@ -80,7 +81,7 @@ _work = threading.local()
 
 def _scratch(name: str, shape, dtype=float) -> np.ndarray:
     """An uninitialized work array of ``shape``, reused by later calls in this thread."""
-    size = int(np.prod(shape))
+    size = math.prod(shape)
     nbytes = size * np.dtype(dtype).itemsize
     if nbytes > _WORK_LIMIT:
         return np.empty(shape, dtype)
@@ -113,7 +114,7 @@ class _Recycler:
 
     def array(self, shape) -> np.ndarray:
         """An uninitialized float array of ``shape``."""
-        size = int(np.prod(shape))
+        size = math.prod(shape)
         if size * 8 > self.limit:
             return np.empty(shape)
         with self._lock:
@@ -328,12 +329,14 @@ class _ModalBasis:
     """
 
     def __init__(self, A):
-        lam, V = linalg.eig(A)
-        cond = np.linalg.cond(V)
+        # (NumPy's eig and inv: the same LAPACK routines as SciPy's, less overhead.)
+        lam, V = np.linalg.eig(A)
+        singular = np.linalg.svd(V, compute_uv=False)
+        cond = singular[0] / singular[-1] if singular[-1] > 0 else np.inf
         self.usable = bool(np.isfinite(cond) and cond < _MAX_MODAL_CONDITION)
         if not self.usable:
             return
-        Vinv = linalg.inv(V)
+        Vinv = np.linalg.inv(V)
         scale = float(np.max(np.abs(lam))) if lam.size else 1.0
         upper = lam.imag > 1e-9 * scale
         real = np.abs(lam.imag) <= 1e-9 * scale
