@@ -31,7 +31,7 @@ from scipy import linalg, optimize
 from ._lti import _scratch, propagate, result_array
 from ._model import Model, check_value
 from ._sampling import (interval_slopes, one_sided_offset, sample_road,  # noqa: F401
-                        separate_breakpoints)
+                        sample_sides, separate_breakpoints)
 from .constants import GRAVITY
 from .results import FrequencyResponse, SimulationResult
 
@@ -357,14 +357,11 @@ class LinearModel(Model):
         u_plus = _scratch("road just after", (m + 1, size))
         u_minus = _scratch("road just before", (m + 1, size))
         V = result_array((2 * m + (1 if gravity else 0), t.size))
-        # Each road is evaluated once, at all the times it is needed.
+        # Each road is evaluated once, at all the times it is needed (a step only
+        # next to its corners one-sided, see _sampling.sample_sides).
         times = _scratch("road times", (2 * size + t.size,))
-        np.add(grid, eps, out=times[:size])
-        np.subtract(grid, eps, out=times[size:2 * size])
-        times[2 * size:] = t
         for j, name in enumerate(names):
-            values = sample_road(name, roads[name], times)
-            u_plus[j], u_minus[j], V[j] = values[:size], values[size:2 * size], values[2 * size:]
+            sample_sides(name, roads[name], grid, eps, t, u_plus[j], u_minus[j], V[j], times)
         u_plus[m] = u_minus[m] = float(gravity)
         if gravity:
             V[2 * m] = float(gravity)

@@ -19,7 +19,7 @@ from typing import Callable
 
 import numpy as np
 
-__all__ = ["SNAP", "sample_road", "sample_roads", "one_sided_offset", "separate_breakpoints",
+__all__ = ["SNAP", "sample_road", "sample_roads", "sample_sides", "one_sided_offset", "separate_breakpoints",
            "interval_slopes", "road_rates"]
 
 #: Times closer than SNAP * dt are one time (see the module docstring) [-].
@@ -43,6 +43,43 @@ def sample_road(name: str, road: Callable, t: np.ndarray) -> np.ndarray:
         raise ValueError(f"road {name} returned {values[i]} m at t = {t[i]:g} s; "
                          f"road heights must be finite")
     return values
+
+
+def sample_sides(name: str, road: Callable, grid: np.ndarray, eps: float, t: np.ndarray,
+                 after: np.ndarray, before: np.ndarray, at_t: np.ndarray, times=None) -> None:
+    """A road just after and just before each grid time, and at the times ``t``.
+
+    after, before  rows to fill, shape like ``grid``: ``road(grid + eps)``,
+                   ``road(grid - eps)``;  at_t  row to fill with ``road(t)``
+    times          optional work array of ``2 grid.size + t.size`` times
+    A road that is constant between its breakpoints (a step) is evaluated
+    at the grid times and, one-sided, only at the few grid times next to a
+    breakpoint (elsewhere the one-sided values are the same values); any
+    other road once at all three sets of times.
+    """
+    size = grid.size
+    if getattr(road, "_constant_between_breakpoints", False):
+        values = sample_road(name, road, grid)
+        after[:], before[:] = values, values
+        at_t[:] = values if t is grid else sample_road(name, road, t)
+        corners = np.asarray(getattr(road, "breakpoints", ()), dtype=float)
+        if corners.size:
+            # Grid times within a few eps of a corner (rounding of the corner
+            # itself is far below eps): read one-sided there.
+            lo = np.searchsorted(grid, corners - 4 * eps, side="left")
+            hi = np.searchsorted(grid, corners + 4 * eps, side="right")
+            near = np.unique(np.concatenate([np.arange(a, b) for a, b in zip(lo, hi)]))
+            if near.size:
+                after[near] = sample_road(name, road, grid[near] + eps)
+                before[near] = sample_road(name, road, grid[near] - eps)
+        return
+    if times is None:
+        times = np.empty(2 * size + t.size)
+    np.add(grid, eps, out=times[:size])
+    np.subtract(grid, eps, out=times[size:2 * size])
+    times[2 * size:] = t
+    values = sample_road(name, road, times)
+    after[:], before[:], at_t[:] = values[:size], values[size:2 * size], values[2 * size:]
 
 
 def sample_roads(roads: dict, names, t: np.ndarray) -> np.ndarray:

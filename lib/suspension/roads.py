@@ -40,6 +40,10 @@ __all__ = ["TimeProfile", "step", "delayed",
 class TimeProfile:
     """A road height [m] as a vectorized function of time [s], with its corners."""
 
+    # True when the height is constant between consecutive breakpoints (a step):
+    # the simulations then read it one-sided only next to a breakpoint.
+    _constant_between_breakpoints = False
+
     def __init__(self, func: Callable, breakpoints=(), description: str = "road"):
         self._func = func
         self.breakpoints = tuple(float(b) for b in breakpoints)
@@ -62,8 +66,10 @@ def step(height: float, t0: float = 0.0) -> TimeProfile:
     """A step of ``height`` [m] at time ``t0`` [s]: 0 before, ``height`` from t0 on."""
     height = check_value("roads.step", "height", height, "m", allow_negative=True)
     t0 = check_value("roads.step", "t0", t0, "s", allow_zero=True)
-    return TimeProfile(lambda t: np.where(t >= t0, height, 0.0), breakpoints=(t0,),
-                       description=f"step of {height:g} m at t = {t0:g} s")
+    profile = TimeProfile(lambda t: np.where(t >= t0, height, 0.0), breakpoints=(t0,),
+                          description=f"step of {height:g} m at t = {t0:g} s")
+    profile._constant_between_breakpoints = True
+    return profile
 
 
 def delayed(road: Callable, delay: float) -> TimeProfile:
@@ -76,8 +82,10 @@ def delayed(road: Callable, delay: float) -> TimeProfile:
     corners = tuple(b + delay for b in getattr(road, "breakpoints", ()))
     # A TimeProfile's own function, called directly: one profile call, not two.
     func = road._func if type(road).__call__ is TimeProfile.__call__ else road
-    return TimeProfile(lambda t: func(t - delay), breakpoints=corners,
-                       description=f"{getattr(road, 'description', 'road')}, {delay:g} s later")
+    profile = TimeProfile(lambda t: func(t - delay), breakpoints=corners,
+                          description=f"{getattr(road, 'description', 'road')}, {delay:g} s later")
+    profile._constant_between_breakpoints = getattr(road, "_constant_between_breakpoints", False)
+    return profile
 
 
 # --- distance profiles --------------------------------------------------------
