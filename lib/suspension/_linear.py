@@ -385,9 +385,7 @@ class LinearModel(Model):
         used = min(plan.D_columns, V.shape[0])   # the inputs any signal depends on
         out = propagate(plan.A, plan.B, grid, u_plus, u_minus, x0, C=plan.C_rows,
                         D=plan.D_rows[:, :used], v=[V[:used]], at=at, h=h)
-        signals = {name: out[i] for name, i in plan.rows.items()}
-        signals.update(zip(plan.input_rows, V))
-        return SimulationResult(t, {name: signals[name] for name in plan.names}, plan.units)
+        return SimulationResult._of_rows(t, (out, V), plan.result_rows, plan.units)
 
     def _signal_plan(self) -> "_SignalPlan":
         """Matrices giving every signal from the state and the road (cached per model)."""
@@ -483,6 +481,8 @@ class _SignalPlan:
     D_columns          how many of (u, u', g) the signals depend on (the rest
                        of D's columns are zero, e.g. u' without a tire damper)
     input_rows         the road names and rates, rows of (u, u') as given
+    result_rows        ``{name: (0, row of the product) or (1, row of (u, u'))}``
+                       in the result's order
     """
 
     def __init__(self, model: "LinearModel"):
@@ -544,6 +544,10 @@ class _SignalPlan:
                 units[name] = unit
         self.units = units
         self.names = list(units)
+        if self.rows is not None:   # {name: (0, row of the product) or (1, row of V)}
+            rows = {name: (0, i) for name, i in self.rows.items()}
+            rows.update((name, (1, i)) for i, name in enumerate(self.input_rows))
+            self.result_rows = {name: rows[name] for name in self.names}
 
 
 @functools.cache

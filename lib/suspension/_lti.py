@@ -379,7 +379,9 @@ class _ModalBasis:
                 if constant and c1 - c0 >= _CLOSED_FORM and step.closed_form:
                     # Constant input: y[k] = yp + mu^k (y[0] - yp), yp = g / (1 - mu);
                     # only the first modal input of the piece is needed.
-                    g0 = _modal_inputs(step, u_plus, u_minus, a + c0, a + c0 + 1)[0]
+                    k = a + c0
+                    g0 = u_plus[:, k] @ step.P_plus_T + u_minus[:, k + 1] @ step.P_minus_T
+                    g0 = g0.view(complex)
                     yp = g0 / step.one_minus_mu
                     if at is None:
                         direct.append((a + c0 + 1, c1 - c0, step, ya - yp, yp))

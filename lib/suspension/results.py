@@ -30,6 +30,27 @@ class _Signals(Mapping):
             self._signals[name] = arr
         self.units = dict(units or {})
 
+    @classmethod
+    def _of_rows(cls, axis: np.ndarray, arrays: tuple, rows: dict, units: dict):
+        """A result whose signals are rows of 2-D float arrays of the axis's length
+        (checked once, and made read-only before their rows are taken).
+
+        arrays  the arrays the signals are rows of, e.g. ``(out, V)``
+        rows    ``{name: (array number, row)}`` in the result's order
+        """
+        axis = np.asarray(axis, dtype=float)
+        for array in arrays:
+            if array.ndim != 2 or array.shape[1:] != axis.shape:
+                raise ValueError(f"signals of shape {array.shape[1:]}, "
+                                 f"{cls._axis_name} has {axis.shape}")
+            array.setflags(write=False)    # (views taken after this are read-only too)
+        self = cls.__new__(cls)
+        self._axis = axis
+        axis.setflags(write=False)
+        self._signals = {name: arrays[a][i] for name, (a, i) in rows.items()}
+        self.units = dict(units)
+        return self
+
     def __getitem__(self, name):
         try:
             return self._signals[name]
