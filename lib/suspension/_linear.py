@@ -222,7 +222,7 @@ class LinearModel(Model):
         """``(A, B, M^-1)``: the state space and the inverse mass matrix it was made with."""
         M, C, K, Fu, Fud, G = self._numeric()
         n, m = Fu.shape
-        Minv = linalg.inv(M)
+        Minv = np.linalg.inv(M)   # (the same LAPACK as SciPy's inv, less overhead)
         F = np.hstack([Fu, G])
         Fd = np.zeros((n, m + 1))
         Fd[:, :m] = Fud
@@ -579,8 +579,8 @@ def _extra_coefficients(model, n, m):
     give the coefficients, the last is the check.
     """
     width = 3 * n + 2 * m
-    s = np.random.default_rng(0).uniform(-1.0, 1.0, width)
-    columns = np.hstack([np.eye(width), s[:, None]])
+    columns = _probe_columns(width).copy()   # (a copy: the model's code may write to it)
+    s = _probe_columns(width)[:, width]
     named = {}
     for offset, names in ((0, model.coordinates), (n, model.coordinates),
                           (2 * n, model.coordinates), (3 * n, model.inputs),
@@ -598,6 +598,16 @@ def _extra_coefficients(model, n, m):
             return None
         coefficients[name] = (c, unit)
     return coefficients
+
+
+@functools.cache
+def _probe_columns(width: int) -> np.ndarray:
+    """The unit vectors of ``width`` and one random vector (seed 0) beside them,
+    shape (width, width + 1); read-only, shared by every model of that width."""
+    s = np.random.default_rng(0).uniform(-1.0, 1.0, width)
+    columns = np.hstack([np.eye(width), s[:, None]])
+    columns.setflags(write=False)
+    return columns
 
 
 @functools.cache

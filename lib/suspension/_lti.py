@@ -219,10 +219,18 @@ def _equal_step_runs(h):
 
 
 class _Step:
-    """The matrices of one step length: dense, and (if usable) modal."""
+    """The matrices of one step length: modal if the basis is usable, else dense.
+
+    In modal coordinates the first-order-hold matrices need no matrix
+    exponential: Vinv G1 = h phi1(Lambda h) Vinv B and Vinv G2 = h phi2(Lambda h)
+    Vinv B, with phi1(z) = (e^z - 1)/z and phi2(z) = (e^z - 1 - z)/z^2 of each
+    eigenvalue (Van Loan's blocks are these series of A h). The dense
+    ``Phi, G1, G2`` (one matrix exponential) are made only if asked for.
+    """
 
     def __init__(self, A, B, h, basis):
-        self.Phi, self.G1, self.G2 = foh_matrices(A, B, h)
+        self._dense = None
+        self._A, self._B, self.h = A, B, h
         if basis.usable:
             # Modal input matrices for w = (G1 - G2) u+[k] + G2 u-[k+1], transposed
             # and with real and imaginary parts as adjacent columns, so that
@@ -233,9 +241,29 @@ class _Step:
             # The closed form divides by 1 - mu: not for a mode that barely moves
             # in one step (|lambda h| < 1e-3; a coordinate without a spring has 0).
             self.closed_form = bool(np.all(np.abs(self.one_minus_mu) > 1e-3))
-            self.P_plus_T = _interleave(basis.Vinv @ (self.G1 - self.G2))
-            self.P_minus_T = _interleave(basis.Vinv @ self.G2)
+            phi1, phi2 = _phi_functions(self.lam_h)
+            VinvB = basis.Vinv @ B
+            self.P_plus_T = _interleave((h * (phi1 - phi2))[:, None] * VinvB)
+            self.P_minus_T = _interleave((h * phi2)[:, None] * VinvB)
             self._block_table = self._block_powers = None   # made when first needed
+
+    @property
+    def Phi(self):
+        return self._dense_matrices()[0]
+
+    @property
+    def G1(self):
+        return self._dense_matrices()[1]
+
+    @property
+    def G2(self):
+        return self._dense_matrices()[2]
+
+    def _dense_matrices(self):
+        """``(Phi, Gamma1, Gamma2)`` by Van Loan's matrix exponential (made once)."""
+        if self._dense is None:
+            self._dense = foh_matrices(self._A, self._B, self.h)
+        return self._dense
 
 
     def powers(self, K: int) -> np.ndarray:
@@ -263,6 +291,29 @@ class _Step:
         if self._block_powers is None or self._block_powers.shape[1] < count:
             self._block_powers = np.exp(self.lam_h[:, None] * (_DIRECT_BLOCK * np.arange(count)))
         return self._block_powers[:, :count]
+
+
+def _phi_functions(z):
+    """``(phi1(z), phi2(z))`` = ((e^z - 1)/z, (e^z - 1 - z)/z^2), elementwise.
+
+    Closed forms where |z| >= 0.25 (the cancellation in phi2 costs at most
+    2 eps/|z| relative there), the Taylor series sum z^k/(k+1)!, z^k/(k+2)!
+    (18 terms, past 1e-17) where |z| is smaller, z = 0 included.
+    """
+    small = np.abs(z) < 0.25
+    safe = np.where(small, 1.0, z)
+    e = np.expm1(safe)
+    phi1 = e / safe
+    phi2 = (e - safe) / (safe * safe)
+    if small.any():
+        zs = z[small]
+        s1 = np.zeros_like(zs)
+        s2 = np.zeros_like(zs)
+        for k in range(17, -1, -1):   # Horner, from the highest term down
+            s1 = s1 * zs + 1.0 / math.factorial(k + 1)
+            s2 = s2 * zs + 1.0 / math.factorial(k + 2)
+        phi1[small], phi2[small] = s1, s2
+    return phi1, phi2
 
 
 def _power_products(lam_h, K):

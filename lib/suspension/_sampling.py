@@ -62,16 +62,17 @@ def sample_sides(name: str, road: Callable, grid: np.ndarray, eps: float, t: np.
         values = sample_road(name, road, grid)
         after[:], before[:] = values, values
         at_t[:] = values if t is grid else sample_road(name, road, t)
-        corners = np.asarray(getattr(road, "breakpoints", ()), dtype=float)
-        if corners.size:
+        corners = getattr(road, "breakpoints", ())
+        if corners:
             # Grid times within a few eps of a corner (rounding of the corner
-            # itself is far below eps): read one-sided there.
-            lo = np.searchsorted(grid, corners - 4 * eps, side="left")
-            hi = np.searchsorted(grid, corners + 4 * eps, side="right")
-            near = np.unique(np.concatenate([np.arange(a, b) for a, b in zip(lo, hi)]))
-            if near.size:
-                after[near] = sample_road(name, road, grid[near] + eps)
-                before[near] = sample_road(name, road, grid[near] - eps)
+            # itself is far below eps): read one-sided there, in one call.
+            edges = np.searchsorted(grid, [c + side * 4 * eps for c in corners for side in (-1, 1)])
+            near = sorted({k for a, b in zip(edges[0::2].tolist(), edges[1::2].tolist())
+                           for k in range(a, b)})
+            if near:
+                at = grid[near]
+                sides = sample_road(name, road, np.concatenate([at + eps, at - eps]))
+                after[near], before[near] = sides[:len(near)], sides[len(near):]
         return
     if times is None:
         times = np.empty(2 * size + t.size)
