@@ -298,7 +298,7 @@ def _phi_functions(z):
 
     Closed forms where |z| >= 0.25 (the cancellation in phi2 costs at most
     2 eps/|z| relative there), the Taylor series sum z^k/(k+1)!, z^k/(k+2)!
-    (18 terms, past 1e-17) where |z| is smaller, z = 0 included.
+    (13 terms, the rest below 1e-17) where |z| is smaller, z = 0 included.
     """
     small = np.abs(z) < 0.25
     safe = np.where(small, 1.0, z)
@@ -306,14 +306,15 @@ def _phi_functions(z):
     phi1 = e / safe
     phi2 = (e - safe) / (safe * safe)
     if small.any():
-        zs = z[small]
-        s1 = np.zeros_like(zs)
-        s2 = np.zeros_like(zs)
-        for k in range(17, -1, -1):   # Horner, from the highest term down
-            s1 = s1 * zs + 1.0 / math.factorial(k + 1)
-            s2 = s2 * zs + 1.0 / math.factorial(k + 2)
-        phi1[small], phi2[small] = s1, s2
+        series = z[small, None] ** np.arange(_SERIES_TERMS) @ _SERIES
+        phi1[small], phi2[small] = series[:, 0], series[:, 1]
     return phi1, phi2
+
+
+_SERIES_TERMS = 13
+# Columns: the coefficients 1/(k+1)! of phi1 and 1/(k+2)! of phi2.
+_SERIES = np.array([[1.0 / math.factorial(k + 1), 1.0 / math.factorial(k + 2)]
+                    for k in range(_SERIES_TERMS)])
 
 
 def _power_products(lam_h, K):
@@ -399,6 +400,20 @@ class _ModalBasis:
         self.lam = lam[keep]
         self.Vinv = Vinv[keep]
         self.Vw = V[:, keep] * weight
+        self._maps = _Cache(8)
+
+    def _output_map(self, C, D, v):
+        """``(W, [Re W, -Im W], j)`` for the outputs ``C x + D v`` (kept per C and D):
+        W = C Vw maps the modal states to the outputs, and D v is added from
+        row j on (the first row with a nonzero D; None: no D v at all)."""
+        key = (C.tobytes(), C.shape, D.tobytes(), D.shape, bool(v))
+        found = self._maps.get(key)
+        if found is None:
+            W = C @ self.Vw
+            rows = np.flatnonzero(np.any(D != 0, axis=1)) if v and D.shape[1] else ()
+            j = int(rows[0]) if len(rows) else None
+            found = self._maps.put(key, (W, np.hstack([W.real, -W.imag]), j))
+        return found
 
     def outputs(self, runs, steps, u_plus, u_minus, x0, C, D, v, at):
         """``C x + D v`` with x = Re(Vw y) from the modal states y.
@@ -410,7 +425,7 @@ class _ModalBasis:
         """
         r = self.lam.size
         N = u_plus.shape[1]
-        W = C @ self.Vw
+        W, WY, j = self._output_map(C, D, v)
         Y = _scratch("modal states", (2 * r, N))   # Re y above Im y
         y0 = self.Vinv @ x0
         Y[:r, 0], Y[r:, 0] = y0.real, y0.imag
@@ -460,10 +475,6 @@ class _ModalBasis:
         # C x = Re(W y) = [Re W, -Im W] @ [Re y; Im y], written into ``out`` span by
         # span; a direct piece's span is Re(W c mu^k) + Re(W yp) from the table.
         out = result_array((W.shape[0], Y.shape[1]))
-        WY = np.hstack([W.real, -W.imag])
-        # + D v only from the first row with a nonzero D on (the rows are ordered so).
-        rows = np.flatnonzero(np.any(D != 0, axis=1)) if v and D.shape[1] else ()
-        j = int(rows[0]) if len(rows) else None
         V = (v[0] if len(v) == 1 else np.vstack(v)) if j is not None else None
         if not direct:
             np.matmul(WY, Y, out=out)
