@@ -222,7 +222,7 @@ class LinearModel(Model):
         """``(A, B, M^-1)``: the state space and the inverse mass matrix it was made with."""
         M, C, K, Fu, Fud, G = self._numeric()
         n, m = Fu.shape
-        Minv = np.linalg.inv(M)   # (the same LAPACK as SciPy's inv, less overhead)
+        Minv = _inverse(M)
         F = np.hstack([Fu, G])
         Fd = np.zeros((n, m + 1))
         Fd[:, :m] = Fud
@@ -527,11 +527,12 @@ class _SignalPlan:
             unique = {}    # coefficients -> row; rows without road terms first
             road = full[:, 2 * n:] != 0
             with_road = road.any(axis=1)
+            keys = [row.tobytes() for row in full]
             for j in np.argsort(with_road, kind="stable").tolist():
-                unique.setdefault(full[j].tobytes(), j)
+                unique.setdefault(keys[j], j)
             order = list(unique.values())
             index = {j: i for i, j in enumerate(order)}
-            self.rows = {name: index[unique[full[j].tobytes()]] for j, name in enumerate(names)}
+            self.rows = {name: index[unique[key]] for key, name in zip(keys, names)}
             self.C_rows = np.ascontiguousarray(full[order, :2 * n])
             used = np.flatnonzero(road.any(axis=0))
             self.D_columns = int(used[-1]) + 1 if used.size else 0
@@ -588,16 +589,22 @@ def _extra_coefficients(model, n, m):
         named[offset] = {name: columns[offset + i] for i, name in enumerate(names)}
     probe = model._extra_signals(named[0], named[n], named[2 * n], named[3 * n],
                                  named[3 * n + m])
-    coefficients = {}
-    for name, (values, unit) in probe.items():
-        values = np.asarray(values, float)
-        if values.shape != (width + 1,):
-            values = np.broadcast_to(values, (width + 1,))
-        c = values[:width].copy()
-        if abs(float(values[width]) - c @ s) > 1e-12 * (np.abs(c) @ np.abs(s)):
-            return None
-        coefficients[name] = (c, unit)
-    return coefficients
+    values = np.empty((len(probe), width + 1))
+    for i, (signal, _unit) in enumerate(probe.values()):
+        values[i] = signal    # (a constant signal is broadcast)
+    c = values[:, :width]
+    if np.any(np.abs(values[:, width] - c @ s) > 1e-12 * (np.abs(c) @ np.abs(s))):
+        return None
+    return {name: (c[i], unit) for i, (name, (_signal, unit)) in enumerate(probe.items())}
+
+
+def _inverse(M: np.ndarray) -> np.ndarray:
+    """M^-1: 1/M_ii for a diagonal M (what LAPACK's inverse gives there too),
+    else NumPy's inverse (the same LAPACK as SciPy's, with less overhead)."""
+    d = np.diag(M)
+    if np.all(d != 0) and np.count_nonzero(M) == d.size:
+        return np.diag(1.0 / d)
+    return np.linalg.inv(M)
 
 
 @functools.cache

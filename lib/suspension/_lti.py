@@ -38,7 +38,7 @@ from scipy.linalg import blas
 
 __all__ = ["foh_matrices", "propagate", "result_array"]
 
-# Above this condition number of the eigenvector matrix the modal recursion
+# Above this (Frobenius) condition number of the eigenvector matrix the modal recursion
 # could lose more than ~1e-8 of relative accuracy; use the direct loop instead.
 _MAX_MODAL_CONDITION = 1e7
 # Runs of equal steps shorter than this go through a plain loop (lfilter's
@@ -383,12 +383,17 @@ class _ModalBasis:
     def __init__(self, A):
         # (NumPy's eig and inv: the same LAPACK routines as SciPy's, less overhead.)
         lam, V = np.linalg.eig(A)
-        singular = np.linalg.svd(V, compute_uv=False)
-        cond = singular[0] / singular[-1] if singular[-1] > 0 else np.inf
+        try:
+            Vinv = np.linalg.inv(V)
+        except np.linalg.LinAlgError:   # exactly dependent eigenvectors
+            Vinv = None
+        # The Frobenius condition number ||V||_F ||V^-1||_F: never below the 2-norm
+        # one (at most n times it), and free once V^-1 is at hand.
+        cond = (math.sqrt(np.vdot(V, V).real * np.vdot(Vinv, Vinv).real)
+                if Vinv is not None else np.inf)
         self.usable = bool(np.isfinite(cond) and cond < _MAX_MODAL_CONDITION)
         if not self.usable:
             return
-        Vinv = np.linalg.inv(V)
         scale = float(np.max(np.abs(lam))) if lam.size else 1.0
         upper = lam.imag > 1e-9 * scale
         real = np.abs(lam.imag) <= 1e-9 * scale
