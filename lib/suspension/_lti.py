@@ -287,10 +287,11 @@ class _Step:
         return self._block_table
 
     def block_powers(self, count: int) -> np.ndarray:
-        """``mu^(B i)`` for i = 0..count-1 (B = _DIRECT_BLOCK), shape (r, count)."""
-        if self._block_powers is None or self._block_powers.shape[1] < count:
-            self._block_powers = np.exp(self.lam_h[:, None] * (_DIRECT_BLOCK * np.arange(count)))
-        return self._block_powers[:, :count]
+        """``mu^(B i)`` for i = 0..count-1 (B = _DIRECT_BLOCK), shape (count, 1, r)."""
+        if self._block_powers is None or self._block_powers.shape[0] < count:
+            i = _DIRECT_BLOCK * np.arange(count)
+            self._block_powers = np.exp(i[:, None, None] * self.lam_h)
+        return self._block_powers[:count]
 
 
 def _phi_functions(z):
@@ -437,6 +438,7 @@ class _ModalBasis:
         # Constant-input pieces whose outputs come straight from the mu^k table
         # (their modal states are never stored): (first column, length, step, c, yp).
         direct = []
+        carried = None   # (column, y there) after a direct piece (not stored in Y)
         for (a, b, _h), step in zip(runs, steps):
             pieces = _pieces(u_plus, u_minus, a, b)
             if step.closed_form:
@@ -445,7 +447,11 @@ class _ModalBasis:
                 if longest >= _CLOSED_FORM and at is not None:
                     step.powers(longest)
             for c0, c1, constant in pieces:
-                ya = Y[:r, a + c0] + 1j * Y[r:, a + c0]
+                if carried is not None and carried[0] == a + c0:
+                    ya = carried[1]
+                else:
+                    ya = Y[:r, a + c0] + 1j * Y[r:, a + c0]
+                carried = None
                 span = slice(a + c0 + 1, a + c1 + 1)
                 if constant and c1 - c0 >= _CLOSED_FORM and step.closed_form:
                     # Constant input: y[k] = yp + mu^k (y[0] - yp), yp = g / (1 - mu);
@@ -455,9 +461,11 @@ class _ModalBasis:
                     g0 = g0.view(complex)
                     yp = g0 / step.one_minus_mu
                     if at is None:
-                        direct.append((a + c0 + 1, c1 - c0, step, ya - yp, yp))
-                        y_end = yp + np.exp(step.lam_h * (c1 - c0)) * (ya - yp)
-                        Y[:r, a + c1], Y[r:, a + c1] = y_end.real, y_end.imag
+                        c = ya - yp
+                        direct.append((a + c0 + 1, c1 - c0, step, c, yp))
+                        y_end = yp + np.exp(step.lam_h * (c1 - c0)) * c
+                        # (no state span reads this column: the next piece takes y carried)
+                        carried = (a + c1, y_end)
                         continue
                     y = _scratch("modal response", (r, c1 - c0), complex)
                     np.multiply(step.powers(c1 - c0), (ya - yp)[:, None], out=y)
@@ -526,18 +534,18 @@ def _direct_span(out, W, D, V, j, first, K, step, c, yp):
     """
     p, r = W.shape
     d = (W @ yp).real
+    blocks, rest = divmod(K, _DIRECT_BLOCK)
+    Wc = W * c
+    scaled = Wc * step.block_powers(blocks + 1)   # (blocks + 1, p, r)
+    coefficients = _scratch("block coefficients", (blocks + 1, p, 2 * r + 1))
+    coefficients[:, :, :r] = scaled.real
+    np.negative(scaled.imag, out=coefficients[:, :, r:2 * r])
+    coefficients[:, :, 2 * r] = d
     differs = ()
     if j is not None:
         v0 = V[:, first]
-        differs = np.flatnonzero(np.any(V[:, first:first + K] != v0[:, None], axis=0))
-        plain, d = d, d.copy()
-        d[j:] += D[j:] @ v0
-    blocks, rest = divmod(K, _DIRECT_BLOCK)
-    Wc = W * c
-    scaled = Wc[None] * step.block_powers(blocks + 1).T[:, None, :]   # (blocks + 1, p, r)
-    coefficients = _scratch("block coefficients", (blocks + 1, p, 2 * r + 1))
-    coefficients[:, :, :r], coefficients[:, :, r:2 * r] = scaled.real, -scaled.imag
-    coefficients[:, :, 2 * r] = d
+        differs = np.flatnonzero((V[:, first:first + K] != v0[:, None]).any(axis=0))
+        coefficients[:, j:, 2 * r] += D[j:] @ v0
     table = step.block_table()
     if blocks:
         span = out[:, first:first + blocks * _DIRECT_BLOCK]
@@ -549,4 +557,4 @@ def _direct_span(out, W, D, V, j, first, K, step, c, yp):
     if len(differs):
         cols = first + differs
         mu_k = np.exp(step.lam_h[:, None] * (differs + 1))
-        out[j:, cols] = ((Wc[j:] @ mu_k).real + plain[j:, None]) + D[j:] @ V[:, cols]
+        out[j:, cols] = ((Wc[j:] @ mu_k).real + d[j:, None]) + D[j:] @ V[:, cols]
