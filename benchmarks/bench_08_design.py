@@ -218,9 +218,9 @@ def time_domain(repeats: int = 25):
         parts[key] = (tt, ct)
     groups = {"every signal but the roads (_lti.propagate)": parts.get("_lti.py:propagate", (0, 0))[1],
               "  of which modal states and the product (outputs)": parts.get("_lti.py:outputs", (0, 0))[1],
-              "road sampling (sample_road)": parts.get("_sampling.py:sample_road", (0, 0))[1],
+              "road sampling (sample_sides)": parts.get("_sampling.py:sample_sides", (0, 0))[1],
               "road rates (interval_slopes)": parts.get("_sampling.py:interval_slopes", (0, 0))[1],
-              "result mapping (SimulationResult)": parts.get("results.py:__init__", (0, 0))[1]}
+              "result mapping (SimulationResult)": parts.get("results.py:_of_rows", (0, 0))[1]}
     print(f"{'':<36}where the exact simulation spends its time (profiled, "
           f"{total / 20 * 1e3:.2f} ms per run with the profiler's overhead):")
     for name, ct in groups.items():

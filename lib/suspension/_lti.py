@@ -14,16 +14,22 @@ sample times.
 The recursion is run in the modal (eigenvector) coordinates of ``A``, where
 each complex mode is a first-order filter ``y[k+1] = mu y[k] + g[k]`` with
 ``mu = exp(lambda h)``, run over the whole input by ``scipy.signal.lfilter``
-(compiled). Where the input is constant over a run of steps (a road step,
-a plateau, gravity) the run needs no recursion: ``y[k] = yp + mu^k (y[0] - yp)``
-with ``yp = g / (1 - mu)``, from a table of ``mu^k = exp(lambda h k)``; the
-outputs of such a run come straight from that table in one real product
-(its modal states are never stored). Elsewhere the outputs ``C x + D v`` are
-formed from the modal states, one matrix product for all of them. When the eigenvectors of ``A`` are close to
-dependent (for example at exactly critical damping) a plain loop with
-``Phi`` is used instead. The eigen-decomposition of ``A`` and the matrices of
-each step length are cached, keyed on the bytes of ``A``, ``B`` and ``h``: a
-repeated simulation of the same model costs no set-up.
+(compiled). There the input matrices need no matrix exponential either:
+``V^-1 Gamma1 = h phi1(Lambda h) V^-1 B`` and ``V^-1 Gamma2 = h phi2(Lambda h) V^-1 B``
+with ``phi1(z) = (e^z - 1)/z`` and ``phi2(z) = (e^z - 1 - z)/z^2`` of each
+eigenvalue. Where the input is constant over a run of steps (a road step, a
+plateau, gravity) the run needs no recursion: ``y[k] = yp + mu^k (y[0] - yp)``
+with ``yp = g / (1 - mu)``; the outputs of such a run are formed block by
+block, ``mu^(B i + l) = mu^(B i) mu^l``, in one batched real product with a
+short table of ``mu^l`` (its modal states are never stored). Elsewhere the
+outputs ``C x + D v`` are formed from the modal states, one matrix product
+for all of them. When the eigenvectors of ``A`` are close to dependent (for
+example at exactly critical damping) a plain loop with ``Phi`` (Van Loan's
+exponential) is used instead. The eigen-decomposition of ``A`` and the
+matrices of each step length are cached, keyed on the bytes of ``A``, ``B``
+and ``h``: a repeated simulation of the same model costs no set-up. The
+memory of the results is recycled (see :class:`_Recycler`): at 10,000 samples
+the page faults of fresh memory would cost more than the arithmetic.
 """
 
 from __future__ import annotations
@@ -44,8 +50,9 @@ _MAX_MODAL_CONDITION = 1e7
 # Runs of equal steps shorter than this go through a plain loop (lfilter's
 # call overhead is larger than the loop there).
 _SHORT_RUN = 16
-# Constant-input runs at least this long use the closed form (mu^k from a table).
+# Constant-input runs at least this long use the closed form y = yp + mu^k (y0 - yp).
 _CLOSED_FORM = 64
+# Block length of the mu^k tables of the states at chosen samples (Step.powers).
 _POWER_BLOCK = 128
 # Columns per block of a constant piece's outputs (see _direct_span).
 _DIRECT_BLOCK = 256
@@ -435,14 +442,15 @@ class _ModalBasis:
         Y = _scratch("modal states", (2 * r, N))   # Re y above Im y
         y0 = self.Vinv @ x0
         Y[:r, 0], Y[r:, 0] = y0.real, y0.imag
-        # Constant-input pieces whose outputs come straight from the mu^k table
+        # Constant-input pieces whose outputs come straight from mu^k, by blocks
         # (their modal states are never stored): (first column, length, step, c, yp).
         direct = []
         carried = None   # (column, y there) after a direct piece (not stored in Y)
         for (a, b, _h), step in zip(runs, steps):
             pieces = _pieces(u_plus, u_minus, a, b)
             if step.closed_form:
-                # One mu^k table long enough for every constant piece of the run.
+                # One mu^k table long enough for every constant piece of the run
+                # (only for states at chosen samples; outputs go by blocks).
                 longest = max((c1 - c0 for c0, c1, constant in pieces if constant), default=0)
                 if longest >= _CLOSED_FORM and at is not None:
                     step.powers(longest)
