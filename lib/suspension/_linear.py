@@ -21,6 +21,7 @@ is not a sampled value).
 from __future__ import annotations
 
 import functools
+import threading
 from dataclasses import dataclass
 from typing import ClassVar, NamedTuple
 
@@ -36,6 +37,10 @@ from .constants import GRAVITY
 from .results import FrequencyResponse, SimulationResult
 
 __all__ = ["Derivation", "LinearModel", "Mode", "extract_matrices", "sample_road"]
+
+# How many road evaluations of this thread are under way (a road may itself
+# simulate): each level has its own work arrays for the roads.
+_roads_depth = threading.local()
 
 
 @dataclass(frozen=True)
@@ -352,16 +357,22 @@ class LinearModel(Model):
         eps = one_sided_offset(grid, h)
         names = self.inputs
         m, size = len(names), grid.size
-        # Work arrays (reused, see _lti._scratch), and V, whose rows are signals of
-        # the result: the roads, their rates and gravity at the output times (u, u', g).
-        u_plus = _scratch("road just after", (m + 1, size))
-        u_minus = _scratch("road just before", (m + 1, size))
+        # Work arrays (reused, see _lti._scratch; a road that itself simulates gets
+        # its own), and V, whose rows are signals of the result: the roads, their
+        # rates and gravity at the output times (u, u', g).
+        depth = _roads_depth.__dict__.setdefault("value", 0)
+        u_plus = _scratch(f"road just after {depth}", (m + 1, size))
+        u_minus = _scratch(f"road just before {depth}", (m + 1, size))
         V = result_array((2 * m + (1 if gravity else 0), t.size))
         # Each road is evaluated once, at all the times it is needed (a step only
-        # next to its corners one-sided, see _sampling.sample_sides).
-        times = _scratch("road times", (2 * size + t.size,))
-        for j, name in enumerate(names):
-            sample_sides(name, roads[name], grid, eps, t, u_plus[j], u_minus[j], V[j], times)
+        # next to its jumps one-sided, see _sampling.sample_sides).
+        times = _scratch(f"road times {depth}", (2 * size + t.size,))
+        _roads_depth.value = depth + 1
+        try:
+            for j, name in enumerate(names):
+                sample_sides(name, roads[name], grid, eps, t, u_plus[j], u_minus[j], V[j], times)
+        finally:
+            _roads_depth.value = depth
         u_plus[m] = u_minus[m] = float(gravity)
         if gravity:
             V[2 * m] = float(gravity)

@@ -52,17 +52,17 @@ def sample_sides(name: str, road: Callable, grid: np.ndarray, eps: float, t: np.
     after, before  rows to fill, shape like ``grid``: ``road(grid + eps)``,
                    ``road(grid - eps)``;  at_t  row to fill with ``road(t)``
     times          optional work array of ``2 grid.size + t.size`` times
-    A road that is constant between its breakpoints (a step) is evaluated
-    at the grid times and, one-sided, only at the few grid times next to a
-    breakpoint (elsewhere the one-sided values are the same values); any
-    other road once at all three sets of times.
+    A road that is constant between the times it lists as its jumps (a
+    step, ``_jumps``) is evaluated at the grid times and, one-sided, only at
+    the few grid times next to a jump (elsewhere the one-sided values are the
+    same values); any other road once at all three sets of times.
     """
     size = grid.size
-    if getattr(road, "_constant_between_breakpoints", False):
+    corners = getattr(road, "_jumps", None)   # (set by roads.step and roads.delayed)
+    if corners is not None:
         values = sample_road(name, road, grid)
         after[:], before[:] = values, values
         at_t[:] = values if t is grid else sample_road(name, road, t)
-        corners = getattr(road, "breakpoints", ())
         if corners:
             # Grid times within a few eps of a corner (rounding of the corner
             # itself is far below eps): read one-sided there, in one call.

@@ -40,9 +40,11 @@ __all__ = ["TimeProfile", "step", "delayed",
 class TimeProfile:
     """A road height [m] as a vectorized function of time [s], with its corners."""
 
-    # True when the height is constant between consecutive breakpoints (a step):
-    # the simulations then read it one-sided only next to a breakpoint.
-    _constant_between_breakpoints = False
+    # The times where the height may change, when it is constant in between (a
+    # step; None: not known so): the simulations then read the road one-sided
+    # only next to these times. Kept apart from ``breakpoints``, which callers
+    # may change.
+    _jumps = None
 
     def __init__(self, func: Callable, breakpoints=(), description: str = "road"):
         self._func = func
@@ -68,7 +70,7 @@ def step(height: float, t0: float = 0.0) -> TimeProfile:
     t0 = check_value("roads.step", "t0", t0, "s", allow_zero=True)
     profile = TimeProfile(lambda t: np.where(t >= t0, height, 0.0), breakpoints=(t0,),
                           description=f"step of {height:g} m at t = {t0:g} s")
-    profile._constant_between_breakpoints = True
+    profile._jumps = (t0,)
     return profile
 
 
@@ -84,7 +86,8 @@ def delayed(road: Callable, delay: float) -> TimeProfile:
     func = road._func if type(road).__call__ is TimeProfile.__call__ else road
     profile = TimeProfile(lambda t: func(t - delay), breakpoints=corners,
                           description=f"{getattr(road, 'description', 'road')}, {delay:g} s later")
-    profile._constant_between_breakpoints = getattr(road, "_constant_between_breakpoints", False)
+    jumps = getattr(road, "_jumps", None)
+    profile._jumps = None if jumps is None else tuple(j + delay for j in jumps)
     return profile
 
 
