@@ -237,7 +237,7 @@ class _Step:
 
     def __init__(self, A, B, h, basis):
         self._dense = None
-        self._A, self._B, self.h = A, B, h
+        self._A, self._B, self.h = A.copy(), B.copy(), h   # (for the dense matrices, later)
         if basis.usable:
             # Modal input matrices for w = (G1 - G2) u+[k] + G2 u-[k+1], transposed
             # and with real and imaginary parts as adjacent columns, so that
@@ -271,7 +271,6 @@ class _Step:
         if self._dense is None:
             self._dense = foh_matrices(self._A, self._B, self.h)
         return self._dense
-
 
     def powers(self, K: int) -> np.ndarray:
         """``mu^k`` for k = 1..K, shape (r, K), as exp(lambda h k) to a few ulps
@@ -494,7 +493,7 @@ class _ModalBasis:
         if at is not None:
             Y = Y[:, at]
         # C x = Re(W y) = [Re W, -Im W] @ [Re y; Im y], written into ``out`` span by
-        # span; a direct piece's span is Re(W c mu^k) + Re(W yp) from the table.
+        # span; a direct piece's span is Re(W c mu^k) + Re(W yp) by blocks.
         out = result_array((W.shape[0], Y.shape[1]))
         V = (v[0] if len(v) == 1 else np.vstack(v)) if j is not None else None
         if not direct:
@@ -557,8 +556,10 @@ def _direct_span(out, W, D, V, j, first, K, step, c, yp):
     table = step.block_table()
     if blocks:
         span = out[:, first:first + blocks * _DIRECT_BLOCK]
-        np.matmul(coefficients[:blocks], table,
-                  out=span.reshape(p, blocks, _DIRECT_BLOCK).transpose(1, 0, 2))
+        by_block = span.reshape(p, blocks, _DIRECT_BLOCK).transpose(1, 0, 2)
+        if not np.may_share_memory(by_block, out):   # (splitting a contiguous axis: a view)
+            raise RuntimeError("the output blocks are not a view of the output")
+        np.matmul(coefficients[:blocks], table, out=by_block)
     if rest:
         start = first + blocks * _DIRECT_BLOCK
         np.matmul(coefficients[blocks], table[:, :rest], out=out[:, start:start + rest])

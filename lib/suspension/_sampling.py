@@ -19,8 +19,8 @@ from typing import Callable
 
 import numpy as np
 
-__all__ = ["SNAP", "sample_road", "sample_roads", "sample_sides", "one_sided_offset", "separate_breakpoints",
-           "interval_slopes", "road_rates"]
+__all__ = ["SNAP", "sample_road", "sample_roads", "sample_sides", "one_sided_offset",
+           "separate_breakpoints", "interval_slopes", "road_rates"]
 
 #: Times closer than SNAP * dt are one time (see the module docstring) [-].
 SNAP = 1e-6
@@ -66,7 +66,8 @@ def sample_sides(name: str, road: Callable, grid: np.ndarray, eps: float, t: np.
         if corners:
             # Grid times within a few eps of a corner (rounding of the corner
             # itself is far below eps): read one-sided there, in one call.
-            edges = np.searchsorted(grid, [c + side * 4 * eps for c in corners for side in (-1, 1)])
+            ends = [c + side * 4 * eps for c in corners for side in (-1, 1)]
+            edges = np.searchsorted(grid, ends)
             near = sorted({k for a, b in zip(edges[0::2].tolist(), edges[1::2].tolist())
                            for k in range(a, b)})
             if near:
