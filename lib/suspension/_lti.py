@@ -109,15 +109,19 @@ class _Recycler:
     (numpy views keep their base alive), read from its reference count.
     """
 
-    # References to a kept buffer nobody else holds: the list's, the loop
-    # variable's and getrefcount's own argument.
-    UNUSED = 3
-
-    def __init__(self, buffers: int, limit: int = 1 << 26):
+    def __init__(self, buffers: int, limit: int = 1 << 24):
         self.buffers = buffers      # buffers kept at most
         self.limit = limit          # bytes per buffer at most; larger ones are not kept
         self._kept: list = []
         self._lock = threading.Lock()
+        # The reference count of a kept buffer nobody else holds, as _refs reads
+        # it (measured here, not assumed: it depends on the interpreter).
+        self._kept.append(np.empty(1))
+        self._unused = self._refs(0)
+        self._kept.clear()
+
+    def _refs(self, i: int) -> int:
+        return sys.getrefcount(self._kept[i])
 
     def array(self, shape) -> np.ndarray:
         """An uninitialized float array of ``shape``."""
@@ -128,8 +132,8 @@ class _Recycler:
             kept = self._kept
             free = None    # the first free buffer of another size
             for i in range(len(kept)):
-                buf = kept[i]
-                if sys.getrefcount(buf) == self.UNUSED:
+                if self._refs(i) == self._unused:
+                    buf = kept[i]
                     if size <= buf.size <= 2 * size:
                         return buf[:size].reshape(shape)
                     free = i if free is None else free
@@ -141,7 +145,9 @@ class _Recycler:
             return buf.reshape(shape)
 
 
-_RESULTS = _Recycler(8)   # output rows of the results callers keep
+# Output rows of the results callers keep: at most 8 buffers of 16 MB (a 10 s
+# run at 1 ms is 2.3 MB), so what stays mapped is bounded.
+_RESULTS = _Recycler(8)
 
 
 def result_array(shape) -> np.ndarray:
