@@ -58,22 +58,12 @@ def sample_sides(name: str, road: Callable, grid: np.ndarray, eps: float, t: np.
     same values); any other road once at all three sets of times.
     """
     size = grid.size
-    corners = getattr(road, "_jumps", None)   # (set by roads.step and roads.delayed)
-    if corners is not None:
-        values = sample_road(name, road, grid)
-        after[:], before[:] = values, values
-        at_t[:] = values if t is grid else sample_road(name, road, t)
-        if corners:
-            # Grid times within a few eps of a corner (rounding of the corner
-            # itself is far below eps): read one-sided there, in one call.
-            ends = [c + side * 4 * eps for c in corners for side in (-1, 1)]
-            edges = np.searchsorted(grid, ends)
-            near = sorted({k for a, b in zip(edges[0::2].tolist(), edges[1::2].tolist())
-                           for k in range(a, b)})
-            if near:
-                at = grid[near]
-                sides = sample_road(name, road, np.concatenate([at + eps, at - eps]))
-                after[near], before[near] = sides[:len(near)], sides[len(near):]
+    jumps = getattr(road, "_jumps", None)   # (set by roads.step and roads.delayed)
+    if jumps is not None:
+        _sample_constant_pieces(name, road, jumps, grid, eps, after, before,
+                                at_t if t is grid else None)
+        if t is not grid:
+            at_t[:] = sample_road(name, road, t)
         return
     if times is None:
         times = np.empty(2 * size + t.size)
@@ -82,6 +72,38 @@ def sample_sides(name: str, road: Callable, grid: np.ndarray, eps: float, t: np.
     times[2 * size:] = t
     values = sample_road(name, road, times)
     after[:], before[:], at_t[:] = values[:size], values[size:2 * size], values[2 * size:]
+
+
+def _sample_constant_pieces(name, road, jumps, grid, eps, after, before, at_grid):
+    """``sample_sides`` of a road constant between its ``jumps``: read once per
+    stretch of grid times between jumps, and exactly (at, just after and just
+    before) at the grid times within a few eps of a jump (the rounding of a
+    jump's time is far below eps, so elsewhere all three are the stretch's
+    value). One call of the road for all of it; at_grid may be None."""
+    ends = [c + side * 4 * eps for c in jumps for side in (-1, 1)]
+    edges = np.searchsorted(grid, ends).tolist()
+    near = sorted({k for a, b in zip(edges[0::2], edges[1::2]) for k in range(a, b)})
+    # Stretches [a, b) of grid indices split at every jump, without the near ones.
+    cuts = {0, grid.size, *np.searchsorted(grid, jumps).tolist()}
+    cuts.update(c for k in near for c in (k, k + 1))
+    bounds = sorted(cuts)
+    isolated = set(near)
+    stretches = [(a, b) for a, b in zip(bounds[:-1], bounds[1:])
+                 if b > a and not (b == a + 1 and a in isolated)]
+    first = [a for a, _ in stretches]
+    at = grid[near]
+    times = np.concatenate([grid[first], at + eps, at - eps, at])
+    values = sample_road(name, road, times)
+    for (a, b), value in zip(stretches, values[:len(first)].tolist()):
+        after[a:b] = before[a:b] = value
+        if at_grid is not None:
+            at_grid[a:b] = value
+    if near:
+        k = len(first)
+        n = len(near)
+        after[near], before[near] = values[k:k + n], values[k + n:k + 2 * n]
+        if at_grid is not None:
+            at_grid[near] = values[k + 2 * n:]
 
 
 def sample_roads(roads: dict, names, t: np.ndarray) -> np.ndarray:
