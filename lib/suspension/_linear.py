@@ -332,7 +332,13 @@ class LinearModel(Model):
         if abs(steps - round(steps)) > 1e-6 * max(1.0, steps) or round(steps) < 1:
             raise ValueError(f"simulate: t_end = {t_end!r} s must be a positive "
                              f"multiple of dt = {dt!r} s")
-        return np.linspace(0.0, t_end, int(round(steps)) + 1)
+        # np.linspace(0, t_end, n + 1) without its generality: the same
+        # arithmetic (k * (t_end / n), the last sample t_end itself), same values.
+        n = int(round(steps))
+        t = np.arange(n + 1, dtype=float)
+        t *= t_end / n
+        t[-1] = t_end
+        return t
 
     def _simulate_linear(self, roads: dict, t: np.ndarray, gravity: float = 0.0,
                          breakpoints=()) -> SimulationResult:
