@@ -347,15 +347,22 @@ def _power_products(lam_h, K):
 def _pieces(u_plus, u_minus, a, b):
     """``[(c0, c1, constant)]``: the intervals a..b-1 (as 0..b-a-1) split where the
     input changes from constant (equal just after and just before, and equal to
-    the previous interval's) to varying, or jumps."""
-    ends = u_minus[:, a + 1:b + 1]
+    the previous interval's) to varying, or jumps. (Row by row: contiguous
+    comparisons, no reductions across rows.)"""
     starts = u_plus[:, a:b]
-    flat = np.all(starts == ends, axis=0)
-    same = np.all(starts[:, 1:] == starts[:, :-1], axis=0)
-    # A new piece where flatness changes, or where a flat input takes a new value.
-    cut = np.flatnonzero((flat[1:] != flat[:-1]) | (flat[1:] & ~same)) + 1
-    edges = [0, *cut.tolist(), b - a]
-    return [(c0, c1, bool(flat[c0])) for c0, c1 in zip(edges[:-1], edges[1:])]
+    ends = u_minus[:, a + 1:b + 1]
+    if not starts.shape[0]:   # no inputs: one constant piece
+        return [(0, b - a, True)]
+    varying = starts[0] != ends[0]
+    moved = starts[0, 1:] != starts[0, :-1]
+    for i in range(1, starts.shape[0]):
+        varying |= starts[i] != ends[i]
+        moved |= starts[i, 1:] != starts[i, :-1]
+    # A new piece where a constant input takes a new value, or where constancy changes.
+    moved &= ~varying[1:]
+    moved |= varying[1:] != varying[:-1]
+    edges = [0, *(np.flatnonzero(moved) + 1).tolist(), b - a]
+    return [(c0, c1, not varying[c0]) for c0, c1 in zip(edges[:-1], edges[1:])]
 
 
 def _modal_inputs(step, u_plus, u_minus, a, b):

@@ -47,7 +47,8 @@ class _Signals(Mapping):
         self = cls.__new__(cls)
         self._axis = axis
         axis.setflags(write=False)
-        self._signals = {name: arrays[a][i] for name, (a, i) in rows.items()}
+        views = [list(array) for array in arrays]   # (every row view at once)
+        self._signals = {name: views[a][i] for name, (a, i) in rows.items()}
         self.units = dict(units)
         return self
 
