@@ -367,8 +367,9 @@ class LinearModel(Model):
         # its own), and V, whose rows are signals of the result: the roads, their
         # rates and gravity at the output times (u, u', g).
         depth = _roads_depth.__dict__.setdefault("value", 0)
-        u_plus = _scratch(f"road just after {depth}", (m + 1, size))
-        u_minus = _scratch(f"road just before {depth}", (m + 1, size))
+        inputs = m + 1 if gravity else m   # (without gravity no row of zeros for it)
+        u_plus = _scratch(f"road just after {depth}", (inputs, size))
+        u_minus = _scratch(f"road just before {depth}", (inputs, size))
         V = result_array((2 * m + (1 if gravity else 0), t.size))
         # Each road is evaluated once, at all the times it is needed (a step only
         # next to its jumps one-sided, see _sampling.sample_sides).
@@ -379,9 +380,9 @@ class LinearModel(Model):
                 sample_sides(name, roads[name], grid, eps, t, u_plus[j], u_minus[j], V[j], times)
         finally:
             _roads_depth.value = depth
-        u_plus[m] = u_minus[m] = float(gravity)
         if gravity:
-            V[2 * m] = float(gravity)
+            u_plus[m] = u_minus[m] = V[2 * m] = float(gravity)
+        B = plan.B if gravity else plan.B_roads
         # At rest just before t = 0 (q = q' = 0), whatever the road height there.
         x0 = np.concatenate([np.zeros(plan.n), -plan.MinvFud @ u_minus[:m, 0]])
         at = np.flatnonzero(np.isin(grid, t)) if extra else None   # output samples
@@ -394,13 +395,13 @@ class LinearModel(Model):
         # state, the road and gravity: one product of the modal states and the
         # road with the plan's matrices (see _lti); the roads are rows of V.
         if plan.rows is None:   # extra signals not linear: from their definitions
-            coords = propagate(plan.A, plan.B, grid, u_plus, u_minus, x0, C=plan.Cx,
+            coords = propagate(plan.A, B, grid, u_plus, u_minus, x0, C=plan.Cx,
                                D=plan.D[:, :V.shape[0]], v=[V], at=at, h=h)
             n = plan.n
             return self._result(t, coords[:n], coords[n:2 * n], coords[2 * n:], V[:m],
                                 V[m:2 * m], gravity)
         used = min(plan.D_columns, V.shape[0])   # the inputs any signal depends on
-        out = propagate(plan.A, plan.B, grid, u_plus, u_minus, x0, C=plan.C_rows,
+        out = propagate(plan.A, B, grid, u_plus, u_minus, x0, C=plan.C_rows,
                         D=plan.D_rows[:, :used], v=[V[:used]], at=at, h=h)
         return SimulationResult._of_rows(t, (out, V), plan.result_rows, plan.units)
 
@@ -500,6 +501,8 @@ class _SignalPlan:
     input_rows         the road names and rates, rows of (u, u') as given
     result_rows        ``{name: (0, row of the product) or (1, row of (u, u'))}``
                        in the result's order
+    A, B, B_roads      the state space, and B's road columns alone (for a run
+                       without gravity: no input row of zeros for it)
     """
 
     def __init__(self, model: "LinearModel"):
@@ -507,6 +510,7 @@ class _SignalPlan:
         n, m = M.shape[0], Fu.shape[1]
         self.n = n
         self.A, self.B, Minv = model._state_matrices()
+        self.B_roads = np.ascontiguousarray(self.B[:, :m])   # (the columns of the roads)
         self.MinvFud = Minv @ Fud
         Cx = np.zeros((3 * n, 2 * n))
         D = np.zeros((3 * n, 2 * m + 1))    # acting on (u, u', g)
