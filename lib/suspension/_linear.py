@@ -21,6 +21,7 @@ is not a sampled value).
 from __future__ import annotations
 
 import functools
+import threading
 from dataclasses import dataclass
 from typing import ClassVar, NamedTuple
 
@@ -28,14 +29,18 @@ import numpy as np
 import sympy as sm
 from scipy import linalg, optimize
 
-from ._lti import propagate
+from ._lti import _scratch, propagate, result_array
 from ._model import Model, check_value
 from ._sampling import (interval_slopes, one_sided_offset, sample_road,  # noqa: F401
-                        separate_breakpoints)
+                        sample_sides, separate_breakpoints)
 from .constants import GRAVITY
 from .results import FrequencyResponse, SimulationResult
 
 __all__ = ["Derivation", "LinearModel", "Mode", "extract_matrices", "sample_road"]
+
+# How many road evaluations of this thread are under way (a road may itself
+# simulate): each level has its own work arrays for the roads.
+_roads_depth = threading.local()
 
 
 @dataclass(frozen=True)
@@ -215,14 +220,24 @@ class LinearModel(Model):
 
         The inputs are the road heights followed by gravity [m/s^2].
         """
-        M, C, K, Fu, Fud, G = self._numeric()
-        n = M.shape[0]
-        Minv = linalg.inv(M)
-        F = np.hstack([Fu, G])
-        Fd = np.hstack([Fud, np.zeros((n, 1))])
-        A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ C]])
-        B = np.vstack([Minv @ Fd, Minv @ (F - C @ Minv @ Fd)])
+        A, B, _ = self._state_matrices()
         return A, B
+
+    def _state_matrices(self):
+        """``(A, B, M^-1)``: the state space and the inverse mass matrix it was made with."""
+        M, C, K, Fu, Fud, G = self._numeric()
+        n, m = Fu.shape
+        Minv = _inverse(M)
+        F = np.hstack([Fu, G])
+        Fd = np.zeros((n, m + 1))
+        Fd[:, :m] = Fud
+        A = np.zeros((2 * n, 2 * n))
+        A[:n, n:] = np.eye(n)
+        A[n:, :n], A[n:, n:] = -Minv @ K, -Minv @ C
+        B = np.empty((2 * n, m + 1))
+        B[:n] = Minv @ Fd
+        B[n:] = Minv @ (F - C @ Minv @ Fd)
+        return A, B, Minv
 
     # --- statics and stability ------------------------------------------------
     def static_equilibrium(self, g: float = GRAVITY) -> dict:
@@ -317,7 +332,13 @@ class LinearModel(Model):
         if abs(steps - round(steps)) > 1e-6 * max(1.0, steps) or round(steps) < 1:
             raise ValueError(f"simulate: t_end = {t_end!r} s must be a positive "
                              f"multiple of dt = {dt!r} s")
-        return np.linspace(0.0, t_end, int(round(steps)) + 1)
+        # np.linspace(0, t_end, n + 1) without its generality: the same
+        # arithmetic (k * (t_end / n), the last sample t_end itself), same values.
+        n = int(round(steps))
+        t = np.arange(n + 1, dtype=float)
+        t *= t_end / n
+        t[-1] = t_end
+        return t
 
     def _simulate_linear(self, roads: dict, t: np.ndarray, gravity: float = 0.0,
                          breakpoints=()) -> SimulationResult:
@@ -333,45 +354,56 @@ class LinearModel(Model):
         plan = self._signal_plan()
         # Integrate on the output grid plus any corner of the road between samples
         # (a corner within SNAP dt of a sample is that sample, see _sampling).
-        extra = separate_breakpoints(breakpoints, t)
+        h = np.diff(t)   # the intervals, found once for every use below
+        extra = separate_breakpoints(breakpoints, t, h=h)
         grid = np.union1d(t, extra) if extra else t
+        if extra:
+            h = np.diff(grid)
         # One-sided road values at each grid time represent a jump on a sample exactly.
-        eps = one_sided_offset(grid)
+        eps = one_sided_offset(grid, h)
         names = self.inputs
-        m = len(names)
-        u_plus = np.empty((m + 1, grid.size))
-        u_minus = np.empty((m + 1, grid.size))
-        # V: the roads, their rates and gravity at the output times (u, u', g).
-        V = np.empty((2 * m + (1 if gravity else 0), t.size))
-        # Each road is evaluated once, at all the times it is needed.
-        times = np.concatenate([grid + eps, grid - eps, t])
-        for j, name in enumerate(names):
-            values = sample_road(name, roads[name], times)
-            u_plus[j], u_minus[j], V[j] = np.split(values, [grid.size, 2 * grid.size])
-        u_plus[m] = u_minus[m] = float(gravity)
+        m, size = len(names), grid.size
+        # Work arrays (reused, see _lti._scratch; a road that itself simulates gets
+        # its own), and V, whose rows are signals of the result: the roads, their
+        # rates and gravity at the output times (u, u', g).
+        depth = _roads_depth.__dict__.setdefault("value", 0)
+        inputs = m + 1 if gravity else m   # (without gravity no row of zeros for it)
+        u_plus = _scratch(f"road just after {depth}", (inputs, size))
+        u_minus = _scratch(f"road just before {depth}", (inputs, size))
+        V = result_array((2 * m + (1 if gravity else 0), t.size))
+        # Each road is evaluated once, at all the times it is needed (a step only
+        # next to its jumps one-sided, see _sampling.sample_sides).
+        times = _scratch(f"road times {depth}", (2 * size + t.size,))
+        _roads_depth.value = depth + 1
+        try:
+            for j, name in enumerate(names):
+                sample_sides(name, roads[name], grid, eps, t, u_plus[j], u_minus[j], V[j], times)
+        finally:
+            _roads_depth.value = depth
         if gravity:
-            V[2 * m] = float(gravity)
+            u_plus[m] = u_minus[m] = V[2 * m] = float(gravity)
+        B = plan.B if gravity else plan.B_roads
         # At rest just before t = 0 (q = q' = 0), whatever the road height there.
         x0 = np.concatenate([np.zeros(plan.n), -plan.MinvFud @ u_minus[:m, 0]])
         at = np.flatnonzero(np.isin(grid, t)) if extra else None   # output samples
         # Road rate on the interval that starts at each output time (first-order hold).
-        V[m:2 * m] = (interval_slopes(u_plus[:m, at], u_minus[:m, at], t) if extra
-                      else interval_slopes(u_plus[:m], u_minus[:m], t))
+        if extra:
+            interval_slopes(u_plus[:m, at], u_minus[:m, at], t, out=V[m:2 * m])
+        else:
+            interval_slopes(u_plus[:m], u_minus[:m], t, h, out=V[m:2 * m])
         # Every signal (q, q', q'', the model's extra signals) is linear in the
         # state, the road and gravity: one product of the modal states and the
         # road with the plan's matrices (see _lti); the roads are rows of V.
         if plan.rows is None:   # extra signals not linear: from their definitions
-            coords = propagate(plan.A, plan.B, grid, u_plus, u_minus, x0, C=plan.Cx,
-                               D=plan.D[:, :V.shape[0]], v=[V], at=at)
+            coords = propagate(plan.A, B, grid, u_plus, u_minus, x0, C=plan.Cx,
+                               D=plan.D[:, :V.shape[0]], v=[V], at=at, h=h)
             n = plan.n
             return self._result(t, coords[:n], coords[n:2 * n], coords[2 * n:], V[:m],
                                 V[m:2 * m], gravity)
         used = min(plan.D_columns, V.shape[0])   # the inputs any signal depends on
-        out = propagate(plan.A, plan.B, grid, u_plus, u_minus, x0, C=plan.C_rows,
-                        D=plan.D_rows[:, :used], v=[V[:used]], at=at)
-        signals = {name: out[i] for name, i in plan.rows.items()}
-        signals.update(zip(plan.input_rows, V))
-        return SimulationResult(t, {name: signals[name] for name in plan.names}, plan.units)
+        out = propagate(plan.A, B, grid, u_plus, u_minus, x0, C=plan.C_rows,
+                        D=plan.D_rows[:, :used], v=[V[:used]], at=at, h=h)
+        return SimulationResult._of_rows(t, (out, V), plan.result_rows, plan.units)
 
     def _signal_plan(self) -> "_SignalPlan":
         """Matrices giving every signal from the state and the road (cached per model)."""
@@ -467,14 +499,18 @@ class _SignalPlan:
     D_columns          how many of (u, u', g) the signals depend on (the rest
                        of D's columns are zero, e.g. u' without a tire damper)
     input_rows         the road names and rates, rows of (u, u') as given
+    result_rows        ``{name: (0, row of the product) or (1, row of (u, u'))}``
+                       in the result's order
+    A, B, B_roads      the state space, and B's road columns alone (for a run
+                       without gravity: no input row of zeros for it)
     """
 
     def __init__(self, model: "LinearModel"):
         M, C, K, Fu, Fud, G = model._numeric()
         n, m = M.shape[0], Fu.shape[1]
         self.n = n
-        self.A, self.B = model.state_space()
-        Minv = linalg.inv(M)
+        self.A, self.B, Minv = model._state_matrices()
+        self.B_roads = np.ascontiguousarray(self.B[:, :m])   # (the columns of the roads)
         self.MinvFud = Minv @ Fud
         Cx = np.zeros((3 * n, 2 * n))
         D = np.zeros((3 * n, 2 * m + 1))    # acting on (u, u', g)
@@ -491,16 +527,9 @@ class _SignalPlan:
         self._plan_rows(model, n, m)
 
     def _plan_rows(self, model, n, m):
-        units = {}
-        coordinate_rows = []   # (name, row of (q, q', q''))
-        for i, name in enumerate(model.coordinates):
-            unit = model._coordinate_unit(name)
-            for k, (suffix, per) in enumerate((("", ""), ("_dot", "/s"), ("_ddot", "/s^2"))):
-                coordinate_rows.append((name + suffix, k * n + i))
-                units[name + suffix] = unit + per
-        self.input_rows = [*model.inputs, *(f"{name}_dot" for name in model.inputs)]
-        for name in model.inputs:
-            units[name], units[f"{name}_dot"] = "m", "m/s"
+        layout = _layout(type(model))
+        units = dict(layout["units"])
+        self.input_rows = layout["input_rows"]
         # The signals (q, q', q'', u, u') as S @ (x, u, u', g).
         width = 3 * n + 2 * m
         S = np.zeros((width, 2 * n + 2 * m + 1))
@@ -509,23 +538,24 @@ class _SignalPlan:
         extra = _extra_coefficients(model, n, m)
         self.rows = None
         if extra is not None:
-            rows = np.zeros((len(coordinate_rows) + len(extra), width))
-            for j, (_name, i) in enumerate(coordinate_rows):
-                rows[j, i] = 1.0
-            for j, (name, (coefficients, unit)) in enumerate(extra.items()):
-                rows[len(coordinate_rows) + j] = coefficients
-                units[name] = unit
-            full = rows @ S
-            names = [name for name, _ in coordinate_rows] + list(extra)
+            names = layout["coordinate_names"] + list(extra)
+            k = len(layout["coordinate_names"])
+            full = np.empty((len(names), S.shape[1]))
+            full[:k] = S[layout["coordinate_index"]]    # q, q', q'' themselves
+            if extra:
+                full[k:] = np.array([c for c, _unit in extra.values()]) @ S
+            units.update((name, unit) for name, (_c, unit) in extra.items())
             unique = {}    # coefficients -> row; rows without road terms first
-            with_road = np.any(full[:, 2 * n:] != 0, axis=1)
+            road = full[:, 2 * n:] != 0
+            with_road = road.any(axis=1)
+            keys = [row.tobytes() for row in full]
             for j in np.argsort(with_road, kind="stable").tolist():
-                unique.setdefault(full[j].tobytes(), j)
+                unique.setdefault(keys[j], j)
             order = list(unique.values())
             index = {j: i for i, j in enumerate(order)}
-            self.rows = {name: index[unique[full[j].tobytes()]] for j, name in enumerate(names)}
+            self.rows = {name: index[unique[key]] for key, name in zip(keys, names)}
             self.C_rows = np.ascontiguousarray(full[order, :2 * n])
-            used = np.flatnonzero(np.any(full[:, 2 * n:] != 0, axis=0))
+            used = np.flatnonzero(road.any(axis=0))
             self.D_columns = int(used[-1]) + 1 if used.size else 0
             self.D_rows = np.ascontiguousarray(full[order, 2 * n:])
         else:
@@ -536,31 +566,76 @@ class _SignalPlan:
                 units[name] = unit
         self.units = units
         self.names = list(units)
+        if self.rows is not None:   # {name: (0, row of the product) or (1, row of V)}
+            rows = {name: (0, i) for name, i in self.rows.items()}
+            rows.update((name, (1, i)) for i, name in enumerate(self.input_rows))
+            self.result_rows = {name: rows[name] for name in self.names}
+
+
+@functools.cache
+def _layout(cls) -> dict:
+    """What the signal plan of every model of ``cls`` shares: the coordinate
+    signals' names, their rows of (q, q', q''), the units of the coordinate and
+    road signals, and the road signals' names."""
+    n = len(cls.coordinates)
+    names, index, units = [], [], {}
+    for i, name in enumerate(cls.coordinates):
+        unit = cls._coordinate_unit(name)
+        for k, (suffix, per) in enumerate((("", ""), ("_dot", "/s"), ("_ddot", "/s^2"))):
+            names.append(name + suffix)
+            index.append(k * n + i)
+            units[name + suffix] = unit + per
+    for name in cls.inputs:
+        units[name], units[f"{name}_dot"] = "m", "m/s"
+    return {"coordinate_names": names, "coordinate_index": np.array(index), "units": units,
+            "input_rows": [*cls.inputs, *(f"{name}_dot" for name in cls.inputs)]}
 
 
 def _extra_coefficients(model, n, m):
     """``{name: (coefficients, unit)}`` of the model's extra signals over
     (q, q', q'', u, u'), or None if they are not linear (checked on a random
-    vector to 1e-12 of the terms' size)."""
+    vector to 1e-12 of the terms' size).
+
+    One call of ``_extra_signals`` on the unit vectors and the random vector
+    side by side (it works elementwise, as on time series): the first columns
+    give the coefficients, the last is the check.
+    """
     width = 3 * n + 2 * m
-    unit_vectors = np.eye(width)
+    columns = _probe_columns(width).copy()   # (a copy: the model's code may write to it)
+    s = _probe_columns(width)[:, width]
+    named = {}
+    for offset, names in ((0, model.coordinates), (n, model.coordinates),
+                          (2 * n, model.coordinates), (3 * n, model.inputs),
+                          (3 * n + m, model.inputs)):
+        named[offset] = {name: columns[offset + i] for i, name in enumerate(names)}
+    probe = model._extra_signals(named[0], named[n], named[2 * n], named[3 * n],
+                                 named[3 * n + m])
+    values = np.empty((len(probe), width + 1))
+    for i, (signal, _unit) in enumerate(probe.values()):
+        values[i] = signal    # (a constant signal is broadcast)
+    c = values[:, :width]
+    if np.any(np.abs(values[:, width] - c @ s) > 1e-12 * (np.abs(c) @ np.abs(s))):
+        return None
+    return {name: (c[i], unit) for i, (name, (_signal, unit)) in enumerate(probe.items())}
 
-    def call(columns):
-        def named(names, offset):
-            return {name: columns[offset + i] for i, name in enumerate(names)}
-        return model._extra_signals(named(model.coordinates, 0), named(model.coordinates, n),
-                                    named(model.coordinates, 2 * n), named(model.inputs, 3 * n),
-                                    named(model.inputs, 3 * n + m))
 
-    probe = call(unit_vectors)
-    coefficients = {name: (np.broadcast_to(np.asarray(values, float), (width,)).copy(), unit)
-                    for name, (values, unit) in probe.items()}
-    s = np.random.default_rng(0).uniform(-1.0, 1.0, (width, 1))
-    for name, (values, _unit) in call(s).items():
-        c = coefficients[name][0]
-        if abs(float(np.asarray(values).ravel()[0]) - c @ s[:, 0]) > 1e-12 * (np.abs(c) @ np.abs(s[:, 0])):
-            return None
-    return coefficients
+def _inverse(M: np.ndarray) -> np.ndarray:
+    """M^-1: 1/M_ii for a diagonal M (what LAPACK's inverse gives there too),
+    else NumPy's inverse (the same LAPACK as SciPy's, with less overhead)."""
+    d = np.diag(M)
+    if np.all(d != 0) and np.count_nonzero(M) == d.size:
+        return np.diag(1.0 / d)
+    return np.linalg.inv(M)
+
+
+@functools.cache
+def _probe_columns(width: int) -> np.ndarray:
+    """The unit vectors of ``width`` and one random vector (seed 0) beside them,
+    shape (width, width + 1); read-only, shared by every model of that width."""
+    s = np.random.default_rng(0).uniform(-1.0, 1.0, width)
+    columns = np.hstack([np.eye(width), s[:, None]])
+    columns.setflags(write=False)
+    return columns
 
 
 @functools.cache

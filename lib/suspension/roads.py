@@ -40,6 +40,12 @@ __all__ = ["TimeProfile", "step", "delayed",
 class TimeProfile:
     """A road height [m] as a vectorized function of time [s], with its corners."""
 
+    # The times where the height may change, when it is constant in between (a
+    # step; None: not known so): the simulations then read the road one-sided
+    # only next to these times. Kept apart from ``breakpoints``, which callers
+    # may change.
+    _jumps = None
+
     def __init__(self, func: Callable, breakpoints=(), description: str = "road"):
         self._func = func
         self.breakpoints = tuple(float(b) for b in breakpoints)
@@ -47,7 +53,12 @@ class TimeProfile:
 
     def __call__(self, t):
         t = np.asarray(t, dtype=float)
-        return np.asarray(self._func(t), dtype=float) + np.zeros_like(t)
+        values = np.asarray(self._func(t), dtype=float)
+        # A fresh array of t's shape as it is; a constant (or an alias of t) is
+        # broadcast into one (a second pass only then).
+        if values.shape == t.shape and not np.may_share_memory(values, t):
+            return values
+        return values + np.zeros_like(t)
 
     def __repr__(self):
         return f"TimeProfile({self.description})"
@@ -57,8 +68,10 @@ def step(height: float, t0: float = 0.0) -> TimeProfile:
     """A step of ``height`` [m] at time ``t0`` [s]: 0 before, ``height`` from t0 on."""
     height = check_value("roads.step", "height", height, "m", allow_negative=True)
     t0 = check_value("roads.step", "t0", t0, "s", allow_zero=True)
-    return TimeProfile(lambda t: np.where(t >= t0, height, 0.0), breakpoints=(t0,),
-                       description=f"step of {height:g} m at t = {t0:g} s")
+    profile = TimeProfile(lambda t: np.where(t >= t0, height, 0.0), breakpoints=(t0,),
+                          description=f"step of {height:g} m at t = {t0:g} s")
+    profile._jumps = (t0,)
+    return profile
 
 
 def delayed(road: Callable, delay: float) -> TimeProfile:
@@ -69,8 +82,13 @@ def delayed(road: Callable, delay: float) -> TimeProfile:
     """
     delay = check_value("roads.delayed", "delay", delay, "s", allow_zero=True)
     corners = tuple(b + delay for b in getattr(road, "breakpoints", ()))
-    return TimeProfile(lambda t: road(t - delay), breakpoints=corners,
-                       description=f"{getattr(road, 'description', 'road')}, {delay:g} s later")
+    # A TimeProfile's own function, called directly: one profile call, not two.
+    func = road._func if type(road).__call__ is TimeProfile.__call__ else road
+    profile = TimeProfile(lambda t: func(t - delay), breakpoints=corners,
+                          description=f"{getattr(road, 'description', 'road')}, {delay:g} s later")
+    jumps = getattr(road, "_jumps", None)
+    profile._jumps = None if jumps is None else tuple(j + delay for j in jumps)
+    return profile
 
 
 # --- distance profiles --------------------------------------------------------
