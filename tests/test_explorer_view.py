@@ -245,3 +245,24 @@ def test_updates_from_two_threads_run_one_at_a_time():
     assert overlaps and max(overlaps) == 1, f"updates overlapped: {overlaps}"
     # The last update drew the final values of both controls.
     assert e._drawn == e.values()
+
+
+def test_design_explorer_traces_stay_inside_their_fixed_panels():
+    """The random-road panel has fixed limits (new limits would redraw the whole
+    figure, ~0.2 s per move): every design of the sliders' ranges, at every
+    speed, keeps both traces inside them, and its dot on the trade-off panel."""
+    import itertools
+
+    from suspension.explorers.design import ROAD_LIMIT, DesignExplorer
+
+    e = DesignExplorer()
+    f_n, zeta, speed = (e.controls[name] for name in ("f_n", "zeta", "speed"))
+    for f, z, v in itertools.product(np.linspace(f_n.min, f_n.max, 7),
+                                     np.linspace(zeta.min, zeta.max, 5),
+                                     np.linspace(speed.min, speed.max, 4)):
+        e._draw(f_n=float(f), zeta=float(z), road_class="C", speed=float(v))
+        for line in (e.road_line, e.road_ref):
+            assert np.max(np.abs(line.get_ydata())) < ROAD_LIMIT
+        (x,), (y,) = e.par_mark.get_data()
+        (x0, x1), (y0, y1) = e.ax_par.get_xlim(), e.ax_par.get_ylim()
+        assert x0 < x < x1 and y0 < y < y1, (f, z, v, x, y)

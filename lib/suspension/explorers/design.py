@@ -42,6 +42,7 @@ F_GRID = np.linspace(0.7, 2.2, 61)      # body natural frequency [Hz]
 Z_GRID = np.linspace(0.1, 0.9, 57)      # body damping ratio [-]
 T_BUMP, T_ROAD, DT = 2.0, 4.0, 2e-3     # windows [s] and sample interval [s]
 SKIP = 2.0                              # start-up of the random-road window [s]
+ROAD_LIMIT = 6.0                        # y-limit of the random-road panel [-]
 
 
 def pareto_front(cost_a, cost_b, feasible=None) -> np.ndarray:
@@ -177,7 +178,10 @@ class DesignExplorer(Explorer):
         self.road_line = self.dynamic(ax_road.plot([], [], color="C3", lw=1.0,
                                                    label="your design")[0])
         ax_road.set_xlim(0.0, T_ROAD - SKIP)
-        ax_road.set_ylim(-4.0, 4.0)
+        # Fixed (a change of limits redraws the whole figure, ~0.2 s): the
+        # traces of every design of the sliders' ranges peak below 4.7
+        # (tests/test_explorer_view.py holds them inside).
+        ax_road.set_ylim(-ROAD_LIMIT, ROAD_LIMIT)
         ax_road.set_xlabel("time after start-up t [s]")
         ax_road.set_ylabel("$W_k$-weighted acc. / reference $a_w$ [-]")
         ax_road.set_title("Random road of this class and speed", fontsize=10)
@@ -186,7 +190,7 @@ class DesignExplorer(Explorer):
         fig.legend(handles=[self.bump_ref, self.bump_line, designs, self.front_line],
                    loc="outside lower center", ncols=4, fontsize=7, frameon=False,
                    markerscale=3)
-        self.ax_bump, self.ax_road = ax_bump, ax_road
+        self.ax_bump, self.ax_road, self.ax_par = ax_bump, ax_road, ax_par
 
     def _reference_at(self, road_class: str, speed: float):
         """What the reference car does on this road at this speed (it does not
@@ -245,10 +249,6 @@ class DesignExplorer(Explorer):
         t, aw = self._road_trace(car, speed)
         self.road_line.set_data(t, size * aw)
         self.road_ref.set_data(road_ref[0], size * road_ref[1])
-        # Symmetric limits that hold both traces (a soft design's peaks reach
-        # beyond the reference's); hysteresis keeps them while a slider moves.
-        peak = max(float(np.max(np.abs(aw))) * size, float(np.max(np.abs(road_ref[1]))) * size)
-        self.autoscale(self.ax_road, -peak, peak)
 
         ok = 3 * fig["travel_rms"] <= self.clearance
         return (f"<b>K<sub>s</sub> = {car.Ks:.0f} N/m, b<sub>s</sub> = {car.bs:.0f} N s/m</b> "
