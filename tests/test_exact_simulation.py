@@ -219,3 +219,81 @@ def test_an_extra_signal_that_is_not_linear_is_computed_from_its_definition():
     for name in linear:
         np.testing.assert_allclose(res[name], linear[name], rtol=0,
                                    atol=1e-12 * float(np.max(np.abs(linear[name]))))
+
+
+def test_a_road_that_simulates_inside_gives_the_same_result():
+    """The simulation keeps work arrays between calls: a road function that runs
+    a simulation itself must not overwrite the outer run's."""
+    from suspension import HalfCar, QuarterCar, roads
+
+    quarter = QuarterCar.seed()
+    inner = quarter.simulate(roads.step(0.02, 0.1), t_end=2.0)
+
+    def nested(t):
+        run = quarter.simulate(roads.step(0.02, 0.1), t_end=2.0)
+        return np.interp(t, run.t, run["Zs"])
+
+    car = HalfCar.seed()
+    a = car.simulate(nested, speed=10.0, t_end=2.0)
+    b = car.simulate(lambda t: np.interp(t, inner.t, inner["Zs"]), speed=10.0, t_end=2.0)
+    assert set(a) == set(b)
+    for name in a:
+        np.testing.assert_array_equal(a[name], b[name])
+
+
+def test_step_roads_sampled_by_stretches_equal_the_road_read_everywhere():
+    """Steps (and delayed steps) are read once per stretch between jumps and
+    exactly only next to a jump: bit for bit what reading the road at every
+    sample and on both sides of it gives, for steps on, near and between samples."""
+    from suspension import _sampling, roads
+
+    rng = np.random.default_rng(7)
+    for _ in range(400):
+        dt = float(rng.choice([1e-3, 2e-3, 5e-4, 1e-2]))
+        n = int(rng.integers(2, 3000))
+        t = np.linspace(0.0, dt * n, n + 1)
+        eps = _sampling.one_sided_offset(t)
+        k = int(rng.integers(0, n + 1))
+        off = float(rng.choice([0.0, 1.0, -1.0, 2.0, -3.0, 3.9, -4.1, 4.5, 6.0, 1e-3, -1e-6,
+                                1e3])) * eps * float(rng.choice([1, 1, 0.5]))
+        t0 = max(0.0, t[k] + off) if rng.random() < 0.9 else float(rng.uniform(0, t[-1] * 1.2))
+        road = roads.step(float(rng.choice([0.05, -0.02, 0.0, 1.0])), t0)
+        if rng.random() < 0.5:
+            road = roads.delayed(road, float(rng.choice(
+                [0.0, dt * rng.integers(0, 50), rng.uniform(0, 1), 2.7 / 20.0])))
+        grid = t
+        if rng.random() < 0.2:   # a breakpoint between samples in the grid
+            grid = np.union1d(t, [float(rng.uniform(0, t[-1]))])
+            eps = _sampling.one_sided_offset(grid)
+        after, before, at = np.empty(grid.size), np.empty(grid.size), np.empty(t.size)
+        _sampling.sample_sides("r", road, grid, eps, t, after, before, at)
+        np.testing.assert_array_equal(after, road(grid + eps))
+        np.testing.assert_array_equal(before, road(grid - eps))
+        np.testing.assert_array_equal(at, road(t))
+
+
+def test_modal_input_matrices_equal_the_matrix_exponential_ones():
+    """A step's input matrices from phi functions of each eigenvalue equal those
+    of the augmented matrix exponential (first-order hold) to 1e-12."""
+    from suspension import HalfCar, QuarterCar, SeatQuarterCar, _lti
+
+    rng = np.random.default_rng(5)
+    systems = [m.state_space() for m in (HalfCar.seed(), QuarterCar.seed(),
+                                         QuarterCar.seed().replace(bu=300.0), SeatQuarterCar.seed())]
+    for _ in range(20):
+        A = rng.normal(size=(4, 4)) * 10.0 ** rng.uniform(-2, 2)
+        A -= np.eye(4) * (np.max(np.linalg.eigvals(A).real) + 0.1)
+        systems.append((A, rng.normal(size=(4, 2))))
+    checked = 0
+    for A, B in systems:
+        basis = _lti._ModalBasis(A)
+        if not basis.usable:
+            continue
+        for h in (1e-6, 1e-4, 1e-3, 3e-3, 0.05, 0.5):
+            step = _lti._Step(A, B, h, basis)
+            _, G1, G2 = _lti.foh_matrices(A, B, h)
+            for got, ref in ((step.P_plus_T, _lti._interleave(basis.Vinv @ (G1 - G2))),
+                             (step.P_minus_T, _lti._interleave(basis.Vinv @ G2))):
+                assert np.max(np.abs(got - ref)) <= 1e-12 * np.max(np.abs(ref))
+            checked += 1
+    assert checked >= 4 * 6   # the course's models at least
