@@ -9,7 +9,8 @@ MOVES times in all, and time from the key event to the new frame painted
 (``requestAnimationFrame`` after the canvas was drawn). Reports per lesson the
 median and 90th percentile, and where the time goes:
 
-  compute   the kernel's update: simulation and moving the artists' data
+  compute   the kernel's update: simulation and moving the artists' data (wall
+            time; "cpu": the CPU time of the kernel thread that ran it)
   render    kernel: static layer redrawn (only on new axis limits) + PNG encode
             + packing the moving artists' data
   draw      browser: drawing the moving parts on the canvas (+ decoding a new
@@ -97,6 +98,7 @@ def summarize(results) -> dict:
     total = [r["total"] for r in results]
     k = [r["kernel"] for r in results]
     compute = [x.get("compute_ms", 0) for x in k]
+    compute_cpu = [x.get("compute_cpu_ms", 0) for x in k]
     render = [x.get("draw_ms", 0) + x.get("encode_ms", 0) + x.get("serialize_ms", 0) for x in k]
     draw = [r["draw"] for r in results]
     decode = [r["decode"] for r in results]
@@ -112,7 +114,8 @@ def summarize(results) -> dict:
             kinds[kind] = kinds.get(kind, 0) + 1 / len(results)
     return {"n": len(total), "median": med(total), "p90": pct(total, 0.9),
             "msgs": med(msgs), "kinds": {k: round(v, 2) for k, v in sorted(kinds.items())},
-            "max": max(total), "compute": med(compute), "render": med(render),
+            "max": max(total), "compute": med(compute), "cpu": med(compute_cpu),
+            "render": med(render),
             "render_p90": pct(render, 0.9), "draw": med(draw), "decode_p90": pct(decode, 0.9),
             "comm": med(comm), "up": med(up), "down": med(down), "kB": med(kb),
             "new_background": sum(1 for x in k if x.get("encode_ms", 0) > 0.5) / len(k)}
@@ -125,7 +128,7 @@ def main(moves="40", pattern="[0-9][0-9]-*"):
             start = time.monotonic()
             rows[notebook.stem] = measure_lesson(server, browser, notebook, int(moves))
             print(f"  {notebook.stem}: {time.monotonic() - start:.0f} s", file=sys.stderr)
-    head = (f"{'lesson':<42}{'n':>4}{'median':>8}{'p90':>7}{'max':>7} | {'compute':>7}"
+    head = (f"{'lesson':<42}{'n':>4}{'median':>8}{'p90':>7}{'max':>7} | {'compute':>7}{'cpu':>5}"
             f"{'render':>7}{'(p90)':>6}{'draw':>6}{'decode p90':>11}{'comm':>6}{'up':>6}{'down':>6}"
             f"{'kB':>6}{'new bg':>7}{'msgs':>5}")
     print("end-to-end latency [ms], key press to new frame painted (JupyterLab + Chromium, "
@@ -133,7 +136,7 @@ def main(moves="40", pattern="[0-9][0-9]-*"):
     print(head)
     for name, r in rows.items():
         print(f"{name:<42}{r['n']:>4}{r['median']:>8.1f}{r['p90']:>7.1f}{r['max']:>7.0f} | "
-              f"{r['compute']:>7.1f}{r['render']:>7.1f}{r['render_p90']:>6.0f}{r['draw']:>6.1f}"
+              f"{r['compute']:>7.1f}{r['cpu']:>5.1f}{r['render']:>7.1f}{r['render_p90']:>6.0f}{r['draw']:>6.1f}"
               f"{r['decode_p90']:>11.1f}{r['comm']:>6.1f}{r['up']:>6.1f}{r['down']:>6.1f}"
               f"{r['kB']:>6.0f}"
               f"{100 * r['new_background']:>6.0f}%{r['msgs']:>5.0f}")

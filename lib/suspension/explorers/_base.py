@@ -236,10 +236,13 @@ class Explorer:
     def _update(self, values: dict) -> None:
         self._drawn = dict(values)
         self._t_start = time.time()
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.thread_time()
         status = self._draw(**values)
         computed = time.perf_counter()
         self._compute_ms = 1e3 * (computed - start)
+        # This thread's CPU time: less than the wall time when it waited (for
+        # a processor, or for the GIL held by another thread of the kernel).
+        self._compute_cpu_ms = 1e3 * (time.thread_time() - start_cpu)
         set_quietly(self.message, "value", status or "")
         for row in self.rows.values():
             row.show_value(quietly=True)
@@ -269,6 +272,7 @@ class Explorer:
             view.mirror = {w.model_id: {"value": w.value} for w in self._mirrored}
             view.frame += 1
             view.timing = {"compute_ms": getattr(self, "_compute_ms", 0.0),
+                           "compute_cpu_ms": getattr(self, "_compute_cpu_ms", 0.0),
                            "draw_ms": 1e3 * (drawn - start),
                            "encode_ms": 1e3 * (encoded - drawn),
                            "serialize_ms": 1e3 * (time.perf_counter() - encoded),
