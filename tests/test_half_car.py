@@ -252,6 +252,11 @@ def test_modes_kinds_and_frequencies():
     modes = SEED.modes()
     kinds = [SEED.mode_kind(m) for m in modes]
     assert sorted(kinds) == ["bounce", "front wheel hop", "pitch", "rear wheel hop"]
+    # A symmetric car: the two wheels share each wheel mode (by symmetry their
+    # amplitudes are equal), one in phase with each other, one in antiphase.
+    even = SEED.replace(a=1.3, b=1.3, Mur=SEED.Muf, Ksr=SEED.Ksf, Cdr=SEED.Cdf, Ktr=SEED.Ktf)
+    kinds = [even.mode_kind(m) for m in even.modes()]
+    assert sorted(kinds) == ["bounce", "pitch", "wheel hop (antiphase)", "wheel hop (in phase)"]
     f = SEED.natural_frequencies()
     np.testing.assert_allclose([m.natural_frequency for m in modes], f, rtol=1e-12)
     # The undamped frequencies are those of M^-1 K (an unsymmetric solver, not eigh).

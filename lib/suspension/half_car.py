@@ -193,23 +193,30 @@ class HalfCar(LinearModel):
 
     # --- modes ------------------------------------------------------------------
     def mode_kind(self, mode: Mode) -> str:
-        """"bounce", "pitch", "front wheel hop" or "rear wheel hop".
+        """"bounce", "pitch", "front wheel hop", "rear wheel hop", or for a
+        wheel mode shared by both wheels "wheel hop (in phase)" or
+        "wheel hop (antiphase)".
 
         By the mode's kinetic energy (mass-weighted shape): a wheel mode has
-        most of it in one wheel; a body mode is "bounce" when the body's
-        vertical share Mb Zb^2 exceeds the pitch share Iyy theta^2, else
-        "pitch". With a dynamic index near 1 the two body modes are really
-        front-corner and rear-corner modes (see :meth:`pitch_center`), and the
-        bounce/pitch label only says which share is larger.
+        most of it in the wheels, usually in one of them; when the other wheel
+        has at least a third of that one's share (axles alike, e.g. a
+        symmetric car), the mode belongs to both and is named by their phase.
+        A body mode is "bounce" when the body's vertical share Mb Zb^2 exceeds
+        the pitch share Iyy theta^2, else "pitch". With a dynamic index near 1
+        the two body modes are really front-corner and rear-corner modes (see
+        :meth:`pitch_center`), and the bounce/pitch label only says which
+        share is larger.
         """
         s = mode.shape
         energy = {"bounce": self.Mb * s["Zb"] ** 2, "pitch": self.Iyy * s["theta"] ** 2,
                   "front wheel hop": self.Muf * s["Zuf"] ** 2,
                   "rear wheel hop": self.Mur * s["Zur"] ** 2}
         body = energy["bounce"] + energy["pitch"]
-        wheels = max(energy["front wheel hop"], energy["rear wheel hop"])
-        if wheels > body:
-            return max(("front wheel hop", "rear wheel hop"), key=energy.get)
+        front, rear = energy["front wheel hop"], energy["rear wheel hop"]
+        if max(front, rear) > body:
+            if min(front, rear) >= max(front, rear) / 3:
+                return "wheel hop (in phase)" if s["Zuf"] * s["Zur"] > 0 else "wheel hop (antiphase)"
+            return "front wheel hop" if front >= rear else "rear wheel hop"
         return "bounce" if energy["bounce"] >= energy["pitch"] else "pitch"
 
     def pitch_center(self, mode: Mode) -> float:
