@@ -297,3 +297,22 @@ def test_modal_input_matrices_equal_the_matrix_exponential_ones():
                 assert np.max(np.abs(got - ref)) <= 1e-12 * np.max(np.abs(ref))
             checked += 1
     assert checked >= 4 * 6   # the course's models at least
+
+
+def test_recycled_result_memory_never_overwrites_a_live_result():
+    """Results are written on recycled memory (_lti.result_array): a buffer may be
+    handed out again only when no array of an earlier result refers to it,
+    whether the whole result or one signal of it is kept."""
+    car = HalfCar.seed()
+    first = car.simulate(roads.step(0.05), speed=20.0, t_end=10.0)
+    kept = {name: first[name].copy() for name in first}
+    only_zb = car.simulate(roads.step(0.02), speed=15.0, t_end=10.0)["Zb"]
+    zb_copy = only_zb.copy()
+    for k in range(12):   # more runs of the same size than buffers kept
+        other = car.replace(Ksf=car.Ksf * (1 + 0.01 * k)).simulate(
+            roads.step(0.03 + 0.001 * k), speed=10.0 + k, t_end=10.0)
+        assert not np.shares_memory(other["Zb"], first["Zb"])
+        assert not np.shares_memory(other["Zb"], only_zb)
+    for name in first:
+        np.testing.assert_array_equal(first[name], kept[name])
+    np.testing.assert_array_equal(only_zb, zb_copy)
