@@ -46,12 +46,19 @@ MEASURE = """([index, key]) => new Promise((resolve) => {
     if (figure.dataset.frame === old) return;
     observer.disconnect();
     clearTimeout(timer);
-    requestAnimationFrame(() => resolve({
-      total: performance.now() - start, draw: +figure.dataset.drawMs,
+    requestAnimationFrame(() => {
+      const raf = performance.now() - start;
+      // A task posted from the frame's rAF callback runs once that frame's
+      // rendering (style, layout, paint, the canvas' own rasterization) is done.
+      const channel = new MessageChannel();
+      channel.port1.onmessage = () => resolve({
+      total: performance.now() - start, raf, draw: +figure.dataset.drawMs,
       decode: figure.dataset.background !== oldBackground ? +figure.dataset.decodeMs : 0,
       kernel: JSON.parse(figure.dataset.timing || '{}'),
       up: (JSON.parse(figure.dataset.timing || '{}').t_start || 0) * 1e3 - epoch,
-      down: +figure.dataset.received - (JSON.parse(figure.dataset.timing || '{}').t_kernel || 0) * 1e3}));
+      down: +figure.dataset.received - (JSON.parse(figure.dataset.timing || '{}').t_kernel || 0) * 1e3});
+      channel.port2.postMessage(0);
+    });
   });
   observer.observe(figure, {attributes: true, attributeFilter: ['data-frame']});
   handle.dispatchEvent(new KeyboardEvent('keydown', {key, bubbles: true, cancelable: true}));
@@ -70,7 +77,7 @@ def measure_lesson(server, browser, notebook, moves: int) -> dict:
     explorers = page.locator(EXPLORER).all()
     sliders = [(i, h) for i, e in enumerate(explorers) for h in e.locator(".noUi-handle").all()]
     per_slider = max(3, moves // max(1, len(sliders)))
-    for index, handle in sliders:
+    for slider_no, (index, handle) in enumerate(sliders):
         if handle.evaluate("h => !!h.closest('.suspension-disabled')"):
             continue
         handle.focus()
@@ -83,6 +90,7 @@ def measure_lesson(server, browser, notebook, moves: int) -> dict:
             r = page.evaluate(MEASURE, [index, key])
             page.wait_for_timeout(60)  # a student's pace: no queueing
             if r is not None:
+                r["control"] = f"{index}:{slider_no}"
                 got = [m for m in messages[before:] if m]
                 r["msgs"] = len(got)
                 r["kinds"] = got
@@ -112,7 +120,12 @@ def summarize(results) -> dict:
     for r in results:
         for kind in r.get("kinds", []):
             kinds[kind] = kinds.get(kind, 0) + 1 / len(results)
-    return {"n": len(total), "median": med(total), "p90": pct(total, 0.9),
+    per_control = {}
+    for r, t in zip(results, total):
+        per_control.setdefault(r.get("control", "?"), []).append(t)
+    raf = [r.get("raf", 0) for r in results]
+    return {"raf": statistics.median(raf), "raf_p90": pct(raf, 0.9), "per_control": {c: round(statistics.median(v), 1) for c, v in per_control.items()},
+            "n": len(total), "median": med(total), "p90": pct(total, 0.9),
             "msgs": med(msgs), "kinds": {k: round(v, 2) for k, v in sorted(kinds.items())},
             "max": max(total), "compute": med(compute), "cpu": med(compute_cpu),
             "render": med(render),
@@ -123,7 +136,7 @@ def summarize(results) -> dict:
 
 def main(moves="40", pattern="[0-9][0-9]-*"):
     rows = {}
-    with lab_and_browser() as (server, browser):
+    with lab_and_browser(student_settings=True) as (server, browser):
         for notebook in lessons(pattern):
             start = time.monotonic()
             rows[notebook.stem] = measure_lesson(server, browser, notebook, int(moves))
@@ -143,6 +156,12 @@ def main(moves="40", pattern="[0-9][0-9]-*"):
     print("kernel messages per move, by kind (mean):")
     for name, r in rows.items():
         print(f"  {name[:2]}: " + ", ".join(f"{k} {v:.2f}" for k, v in r["kinds"].items()))
+    print("the same moves timed to the frame's requestAnimationFrame (before its paint):")
+    for name, r in rows.items():
+        print(f"  {name[:2]}: median {r['raf']:.1f}, p90 {r['raf_p90']:.1f}")
+    print("median per control (explorer:slider) [ms]:")
+    for name, r in rows.items():
+        print(f"  {name[:2]}: " + ", ".join(f"{k} {v}" for k, v in r["per_control"].items()))
     ok = all(r["median"] < 50 and r["p90"] < 120 for r in rows.values())
     print("targets (median < 50 ms, p90 < 120 ms):", "met" if ok else "NOT met")
     print(json.dumps(rows), file=sys.stderr)

@@ -94,6 +94,40 @@ def test_serialize_gives_figure_pixels_from_the_top_left():
     assert (shapes[1]["x"], shapes[1]["y"]) == pytest.approx((200, 100))
 
 
+def _distance_to_polyline(points, line):
+    """Distance [px] of each of ``points`` to the nearest segment of ``line``."""
+    a, b = line[:-1], line[1:]
+    ab = b - a
+    t = np.clip(np.einsum("ij,kij->ki", ab, points[:, None, :] - a[None]) /
+                np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300), 0.0, 1.0)
+    nearest = a[None] + t[..., None] * ab[None]
+    return np.min(np.linalg.norm(points[:, None, :] - nearest, axis=2), axis=1)
+
+
+def test_long_lines_are_sent_simplified_as_matplotlib_draws_them():
+    t = np.linspace(0.0, 10.0, 1251)
+    y = np.sin(2 * np.pi * 0.7 * t) + 0.05 * np.sin(2 * np.pi * 9.0 * t)
+    y[600:610] = np.nan  # a gap stays a gap
+    fig = Figure(figsize=(4, 2), dpi=200)
+    ax = fig.add_axes((0.1, 0.1, 0.8, 0.8), xlim=(0, 10), ylim=(-1.5, 1.5))
+    (line,) = ax.plot(t, y)
+    (dots,) = ax.plot(t[:200], y[:200], "o")  # markers: every point is drawn
+    shapes, points = serialize([line, dots], fig)
+    xy = np.frombuffer(points, "<f4").reshape(-1, 2).astype(float)
+    sent, sent_dots = xy[:shapes[0]["count"]], xy[shapes[0]["count"]:]
+    assert len(sent) < 0.8 * len(t) and len(sent_dots) == 200
+    gaps = np.flatnonzero(np.isnan(sent[:, 0]))
+    assert len(gaps) == 1
+    full = line.get_transform().transform(np.column_stack([t, y]))
+    full[:, 1] = fig.bbox.height - full[:, 1]
+    for piece, original in ((sent[:gaps[0]], full[:600]), (sent[gaps[0] + 1:], full[610:])):
+        # every point of the line lies on the simplified one within a quarter of
+        # a device pixel (matplotlib merges within about 1/9 px; measured 0.16),
+        # and the ends are kept
+        assert _distance_to_polyline(original, piece).max() < 0.25
+        np.testing.assert_allclose(piece[[0, -1]], original[[0, -1]], atol=1e-3)
+
+
 def test_static_renderers_get_a_captioned_start_picture(monkeypatch):
     import suspension.explorers._base as base
     shown = []
@@ -126,8 +160,10 @@ def test_road_class_change_reuses_a_static_layer_drawn_in_advance():
     assert sorted(e._layers) == list("ABCDE")
     first = e.view.background_id
     e.controls["road_class"].value = "E"
-    assert e.view.background_id == first + 1          # the class's own axes ...
+    assert e.view.background_id != first              # the class's own axes ...
     assert e.view.timing["draw_ms"] < 20.0            # ... without drawing them again
+    e.controls["road_class"].value = "C"              # the same picture: the same id,
+    assert e.view.background_id == first              # so the browser shows its copy
     low = e.ax_road.get_ylim()
     e.controls["road_class"].value = "A"
     assert e.ax_road.get_ylim()[1] < low[1] / 4       # class A: a smaller road

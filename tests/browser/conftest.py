@@ -39,11 +39,10 @@ SERVER_START_TIMEOUT = 90.0  # s; a loaded 2-core machine needs ~10 s
 
 # JupyterLab user settings: no news toast over the page, and every cell kept
 # in the DOM (windowing would detach off-screen cells and hide their prompts).
-LAB_SETTINGS = {
-    "@jupyterlab/apputils-extension/notification.jupyterlab-settings":
-        {"fetchNews": "false", "checkForUpdates": False},
-    "@jupyterlab/notebook-extension/tracker.jupyterlab-settings": {"windowingMode": "none"},
-}
+NO_NEWS = {"@jupyterlab/apputils-extension/notification.jupyterlab-settings":
+           {"fetchNews": "false", "checkForUpdates": False}}
+LAB_SETTINGS = NO_NEWS | {
+    "@jupyterlab/notebook-extension/tracker.jupyterlab-settings": {"windowingMode": "none"}}
 
 _timings: list[tuple[str, float, str]] = []
 
@@ -134,14 +133,15 @@ def _stop(server: LabServer) -> None:
 
 
 @contextlib.contextmanager
-def running_lab(base: Path, notebooks: Path = NOTEBOOK_DIR):
+def running_lab(base: Path, notebooks: Path = NOTEBOOK_DIR, lab_settings: dict | None = None):
     """JupyterLab on 127.0.0.1 with a random token and private config, serving
-    copies of ``notebooks`` from ``base`` (also used by ``benchmarks/``)."""
+    copies of ``notebooks`` from ``base`` (also used by ``benchmarks/``);
+    ``lab_settings``: user settings (default ``LAB_SETTINGS``, the tests' own)."""
     root = base / "notebooks"
     # The whole directory, so that files a lesson reads next to it are there too.
     shutil.copytree(notebooks, root, ignore=shutil.ignore_patterns(".ipynb_checkpoints"))
     settings = base / "lab-settings"
-    for name, values in LAB_SETTINGS.items():
+    for name, values in (LAB_SETTINGS if lab_settings is None else lab_settings).items():
         path = settings / name
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(json.dumps(values))

@@ -84,7 +84,7 @@ def run_all_cells(page, n_code_cells: int) -> list[str]:
     page.locator(".lm-Menu-itemLabel", has_text=re.compile(r"^Run All Cells$")).click()
 
     def finished():
-        prompts = page.locator(PROMPT).all_inner_texts()
+        prompts = page.locator(PROMPT).all_text_contents()  # also for cells skipped by content-visibility
         numbered = all(re.fullmatch(r"\[\d+\]:", p.strip()) for p in prompts)
         running = any("*" in p for p in prompts)
         # An error cancels the cells after it: their prompts stay "[ ]".

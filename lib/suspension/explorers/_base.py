@@ -158,6 +158,8 @@ class Explorer:
         self._dynamic = []
         self._background = None
         self._background_changed = False
+        self._background_ids = {}  # background PNG -> its id (see _background_id)
+        self._next_background_id = 0
         self._png = None
         self.timing = {}
         with matplotlib.rc_context(RC):
@@ -266,7 +268,7 @@ class Explorer:
         with view.hold_sync():
             if background is not None and background != view.background:
                 view.background = background
-                view.background_id += 1
+                view.background_id = self._background_id(background)
             view.shapes = shapes
             view.points = points
             view.mirror = {w.model_id: {"value": w.value} for w in self._mirrored}
@@ -280,6 +282,16 @@ class Explorer:
                            "t_start": getattr(self, "_t_start", 0.0),
                            "t_kernel": time.time()}
         self._png = None
+
+    def _background_id(self, png: bytes) -> int:
+        """The id of background ``png``: the same picture always the same id, so
+        that the browser shows one it decoded before from its cache."""
+        if png not in self._background_ids:
+            if len(self._background_ids) >= 32:  # bounded: limits change freely
+                self._background_ids.clear()
+            # Never an id used before: the browser may still hold that picture.
+            self._background_ids[png] = self._next_background_id = self._next_background_id + 1
+        return self._background_ids[png]
 
     def _draw_static_layer(self) -> None:
         """Draw the static layer: everything but the dynamic artists (constrained

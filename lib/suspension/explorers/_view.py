@@ -32,12 +32,14 @@ import pathlib
 import anywidget
 import numpy as np
 import traitlets
+from matplotlib import rcParams
 from matplotlib.colors import to_hex
 from matplotlib.lines import Line2D
+from matplotlib.path import Path
 from matplotlib.text import Text
 from PIL import Image
 
-__all__ = ["FigureView", "serialize", "png_bytes", "set_quietly", "no_echo"]
+__all__ = ["FigureView", "serialize", "simplified", "png_bytes", "set_quietly", "no_echo"]
 
 _MARKERS = {"o", "s", "D", "^", "v", "|", "_", "x", "X", "+"}
 
@@ -122,12 +124,34 @@ def _clip(artist, height: float):
     return [float(box.x0), float(height - box.y1), float(box.x1), float(height - box.y0)]
 
 
+def simplified(xy: np.ndarray) -> np.ndarray:
+    """The polyline ``xy`` [px] with the vertices matplotlib's own renderer would
+    drop: runs of nearly collinear points merged within ``path.simplify_threshold``
+    (1/9 px) of the line, as Agg does for the same line (``Path.cleaned``). NaN
+    rows (gaps in the line) are kept as single NaN rows between the pieces.
+
+    Why: a browser without a GPU strokes a wide line at a cost proportional to
+    its segments (07's four 1251-point traces took 12 ms of the page's frame).
+    """
+    if len(xy) < 128 or not rcParams["path.simplify"]:  # matplotlib's own lower bound
+        return xy
+    path = Path(xy).cleaned(remove_nans=True, simplify=True)
+    keep = path.codes != Path.STOP
+    # ... and a vertex repeated (simplification ends on a copy of the last one)
+    keep[1:] &= np.any(path.vertices[1:] != path.vertices[:-1], axis=1)
+    vertices, codes = path.vertices[keep], path.codes[keep]
+    breaks = np.flatnonzero(codes[1:] == Path.MOVETO) + 1  # a gap before each new piece
+    return np.insert(vertices, breaks, np.nan, axis=0)
+
+
 def _line(line: Line2D, height: float, px_per_pt: float, chunks: list) -> dict:
     xy = np.column_stack([np.asarray(line.get_xdata(), float),
                           np.asarray(line.get_ydata(), float)])
     if len(xy):
         with np.errstate(all="ignore"):
             xy = line.get_transform().transform(xy)
+        if line.get_marker() in (None, "None", "none", "", " "):  # every marker is drawn
+            xy = simplified(xy)
         xy[:, 1] = height - xy[:, 1]
     start = sum(len(c) for c in chunks)
     chunks.append(xy.astype(np.float32))

@@ -126,6 +126,8 @@ function text(ctx, s) {
   });
 }
 
+const CHUNK = 16;
+
 function draw(ctx, shapes, xy) {
   for (const s of shapes) {
     ctx.save();
@@ -145,12 +147,20 @@ function draw(ctx, shapes, xy) {
         ctx.lineJoin = "round";
         ctx.lineCap = s.cap || "butt";
         dashes(ctx, s.dash);
+        // An opaque solid line is stroked in pieces of CHUNK segments: without a
+        // GPU, one long wide stroke costs about twice as much to rasterize. Round
+        // caps where two pieces meet look exactly like the round join there.
+        const chunked = !(s.dash && s.dash.length) && ctx.globalAlpha === 1 && n > CHUNK;
+        if (chunked) ctx.lineCap = "round";
         ctx.beginPath();
-        let pen = false;
+        let pen = false, segments = 0;
         for (let i = a; i < a + n; i++) {
           const x = xy[2 * i], y = xy[2 * i + 1];
           if (!Number.isFinite(x) || !Number.isFinite(y)) { pen = false; continue; }
           if (pen) ctx.lineTo(x, y); else { ctx.moveTo(x, y); pen = true; }
+          if (chunked && ++segments === CHUNK) {
+            ctx.stroke(); ctx.beginPath(); ctx.moveTo(x, y); segments = 0;
+          }
         }
         ctx.stroke();
       }
@@ -208,7 +218,12 @@ function render({ model, el }) {
   }
   box.append(img, canvas);
   el.append(box);
-  let url = null, pending = null;
+  // Decoded backgrounds by id (the kernel gives the same picture the same id):
+  // going back to an earlier one (07's road classes) shows it at once, with no
+  // new decode. At most CACHE pictures are kept.
+  const cache = new Map();
+  const CACHE = 6;
+  let pending = null;
 
   function size() {
     const w = model.get("width"), h = model.get("height");
@@ -237,22 +252,37 @@ function render({ model, el }) {
     el.dispatchEvent(new CustomEvent("suspension-frame", { bubbles: true, detail: { frame } }));
   }
 
+  function show(id, src, decodeMs) {
+    img.src = src;
+    box.dataset.decodeMs = decodeMs.toFixed(2);
+    box.dataset.background = String(id);
+    paint();
+  }
+
+  function remember(id, loader) {
+    cache.delete(id);
+    cache.set(id, loader);  // the newest last
+    while (cache.size > CACHE) {
+      const [oldest, old] = cache.entries().next().value;
+      cache.delete(oldest);
+      if (img.src !== old.src) URL.revokeObjectURL(old.src);
+    }
+  }
+
   function background() {
     const png = model.get("background");
     if (!png || png.byteLength === 0) return;
+    const id = model.get("background_id");
+    const known = cache.get(id);
+    if (known) { pending = null; remember(id, known); show(id, known.src, 0); return; }
     const blob = new Blob([new Uint8Array(png.buffer, png.byteOffset, png.byteLength)], { type: "image/png" });
     const next = URL.createObjectURL(blob);
     const t0 = performance.now();
     pending = next;
     const loader = new Image();
     loader.onload = () => {
-      if (pending !== next) { URL.revokeObjectURL(next); return; }
-      img.src = next;
-      if (url) URL.revokeObjectURL(url);
-      url = next;
-      box.dataset.decodeMs = (performance.now() - t0).toFixed(2);
-      box.dataset.background = String(model.get("background_id"));
-      paint();
+      remember(id, loader);
+      if (pending === next) show(id, next, performance.now() - t0);
     };
     loader.src = next;
   }
@@ -281,7 +311,7 @@ function render({ model, el }) {
   background();
   paint();
   return () => {
-    if (url) URL.revokeObjectURL(url);
+    for (const loader of cache.values()) URL.revokeObjectURL(loader.src);
     ratioQuery.removeEventListener("change", onRatio);
   };
 }
