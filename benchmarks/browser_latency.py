@@ -2,12 +2,16 @@
 
     python benchmarks/browser_latency.py [MOVES] [LESSON-GLOB]
 
-For each lesson: open it in a private JupyterLab (device pixel ratio 2,
-1400x1000), Run All, then on each explorer's sliders in turn press ArrowRight
-(one step: a new state every time, never back and forth between two values)
-MOVES times in all, and time from the key event to the new frame painted
-(``requestAnimationFrame`` after the canvas was drawn). Reports per lesson the
-median and 90th percentile, and where the time goes:
+For each lesson: open it in a private JupyterLab with a student's settings
+(JupyterLab's default windowing mode, see ``browser_session.lab_and_browser``;
+device pixel ratio 2, 1400x1000), Run All, then on each explorer's sliders in
+turn press ArrowRight (one step: a new state every time, never back and forth
+between two values) MOVES times in all, and time from the key event to the new
+frame painted: a task posted from the ``requestAnimationFrame`` callback after
+the canvas was drawn, which runs once that frame's style, layout, paint and
+canvas rasterization are done. The time to that rAF callback alone (before the
+frame's rendering work) is printed too, as are medians per control. Reports per
+lesson the median and 90th percentile, and where the time goes:
 
   compute   the kernel's update: simulation and moving the artists' data (wall
             time; "cpu": the CPU time of the kernel thread that ran it)
@@ -16,7 +20,8 @@ median and 90th percentile, and where the time goes:
   draw      browser: drawing the moving parts on the canvas (+ decoding a new
             background PNG when one came: "decode")
   comm      the rest: key event -> widget message -> server -> kernel and the
-            reply back (websocket, JSON, binary buffer transfer); of it
+            reply back (websocket, JSON, binary buffer transfer), and the
+            browser's work on the frame besides the drawing calls; of it
   up        key event -> the kernel starts the update (wall clocks of one machine)
   down      the kernel sends the frame -> the browser receives it
   msgs      kernel messages the browser receives per move (websocket frames:
