@@ -13,7 +13,8 @@
    against ``scipy.integrate.solve_ivp`` (RK45, rtol 1e-8) on the same linear
    problem with the same signals, in the same process, run after run
    (medians of 25 each in wall and in CPU time, the per-run ratios, the
-   load average), a new design every run (nothing cached), and where the
+   load average), a new design every run (nothing cached), the same design
+   right after an RK45 run (the processor's caches cold for it), and where the
    exact simulation spends its time. Target: 20 times faster.
 
     PYTHONPATH=lib .venv/bin/python benchmarks/bench_08_design.py
@@ -178,14 +179,19 @@ def time_domain(repeats: int = 25):
     diff = max(float(np.max(np.abs(other[nm] - ref[nm])) / max(np.max(np.abs(ref[nm])), 1e-300))
                for nm in ("Zb", "theta", "Zuf", "Zur"))
     load_before = os.getloadavg()[0]
-    exact_s, rk_s, states_s, cold_s = [], [], [], []
+    exact_s, rk_s, states_s, cold_s, after_s = [], [], [], [], []
     for i in range(repeats):
-        exact_s.append(_timed(exact))
+        exact_s.append(_timed(exact))    # (right after the new design's exact run)
         rk_s.append(_timed(rk45))
         states_s.append(_timed(rk45_states))
         # A new design: nothing of its set-up (expm, eigenvectors) cached yet.
         new_car = car.replace(Ksf=car.Ksf * (1.0 + 1e-3 * (i + 1)))
         cold_s.append(_timed(lambda: exact(new_car)))
+        # The same design right after an RK45 run: the exact run is memory-bound
+        # (its 29 signals are 2.3 MB), RK45 is bound by Python; 20 ms of Python
+        # leave the processor's caches cold for the next exact run.
+        rk45()
+        after_s.append(_timed(exact))
     load = (load_before + os.getloadavg()[0]) / 2
     print(f"{'10 s half-car step, dt 1 ms':<34} all {len(ref)} signals, {repeats} interleaved runs "
           f"each, load average {load:.1f} on {os.cpu_count()} cores; RK45 vs exact "
@@ -197,11 +203,13 @@ def time_domain(repeats: int = 25):
         r = statistics.median(x[k] for x in rk_s) * 1e3
         st = statistics.median(x[k] for x in states_s) * 1e3
         cold = statistics.median(x[k] for x in cold_s) * 1e3
+        after = statistics.median(x[k] for x in after_s) * 1e3
         ratios = [b[k] / a[k] for a, b in zip(exact_s, rk_s)]
         print(f"{'':<36}{clock} medians: exact {e:6.2f} ms, solve_ivp RK45 rtol 1e-8 {r:6.1f} ms "
               f"(states alone {st:5.1f} ms): {r / e:5.1f}x (per-run ratios: median "
               f"{statistics.median(ratios):5.1f}x, range {min(ratios):4.1f}-{max(ratios):4.1f}; "
-              f"target 20x); a new design each run {cold:6.2f} ms, {r / cold:5.1f}x")
+              f"target 20x); a new design each run {cold:6.2f} ms, {r / cold:5.1f}x; "
+              f"the same design right after an RK45 run {after:6.2f} ms, {r / after:5.1f}x")
     e_ms = statistics.median(x[1] for x in exact_s) * 1e3
     r_ms = statistics.median(x[1] for x in rk_s) * 1e3
     profile = cProfile.Profile()
