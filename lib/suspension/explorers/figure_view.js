@@ -149,8 +149,11 @@ function draw(ctx, shapes, xy) {
         dashes(ctx, s.dash);
         // An opaque solid line is stroked in pieces of CHUNK segments: without a
         // GPU, one long wide stroke costs about twice as much to rasterize. Round
-        // caps where two pieces meet look exactly like the round join there.
-        const chunked = !(s.dash && s.dash.length) && ctx.globalAlpha === 1 && n > CHUNK;
+        // caps where two pieces meet look exactly like the round join there (and
+        // at the line's own ends, a cap of 1-2 px, they are not told apart). Only
+        // opaque: a translucent line would be darker where two caps overlap.
+        const opaque = ctx.globalAlpha === 1 && /^#[0-9a-f]{6}(ff)?$/i.test(s.color);
+        const chunked = !(s.dash && s.dash.length) && opaque && n > CHUNK;
         if (chunked) ctx.lineCap = "round";
         ctx.beginPath();
         let pen = false, segments = 0;
