@@ -42,7 +42,6 @@ from browser_session import EXPLORER, lab_and_browser, lessons, run_lesson
 
 MEASURE = """([index, key]) => new Promise((resolve) => {
   const figure = document.querySelectorAll('.suspension-explorer .suspension-figure')[index];
-  const explorer = figure.closest('.suspension-explorer');
   const handle = document.activeElement;
   const old = figure.dataset.frame, oldBackground = figure.dataset.background;
   const start = performance.now(), epoch = performance.timeOrigin + start;
@@ -56,12 +55,14 @@ MEASURE = """([index, key]) => new Promise((resolve) => {
       // A task posted from the frame's rAF callback runs once that frame's
       // rendering (style, layout, paint, the canvas' own rasterization) is done.
       const channel = new MessageChannel();
-      channel.port1.onmessage = () => resolve({
-      total: performance.now() - start, raf, draw: +figure.dataset.drawMs,
-      decode: figure.dataset.background !== oldBackground ? +figure.dataset.decodeMs : 0,
-      kernel: JSON.parse(figure.dataset.timing || '{}'),
-      up: (JSON.parse(figure.dataset.timing || '{}').t_start || 0) * 1e3 - epoch,
-      down: +figure.dataset.received - (JSON.parse(figure.dataset.timing || '{}').t_kernel || 0) * 1e3});
+      channel.port1.onmessage = () => {
+        const total = performance.now() - start;
+        const kernel = JSON.parse(figure.dataset.timing || '{}');
+        resolve({total, raf, kernel, draw: +figure.dataset.drawMs,
+                 decode: figure.dataset.background !== oldBackground ? +figure.dataset.decodeMs : 0,
+                 up: (kernel.t_start || 0) * 1e3 - epoch,
+                 down: +figure.dataset.received - (kernel.t_kernel || 0) * 1e3});
+      };
       channel.port2.postMessage(0);
     });
   });
