@@ -181,7 +181,7 @@ def time_domain(repeats: int = 25):
     load_before = os.getloadavg()[0]
     exact_s, rk_s, states_s, cold_s, after_s = [], [], [], [], []
     for i in range(repeats):
-        exact_s.append(_timed(exact))    # (right after the new design's exact run)
+        exact_s.append(_timed(exact))    # (right after this design's exact run: the last one below)
         rk_s.append(_timed(rk45))
         states_s.append(_timed(rk45_states))
         # A new design: nothing of its set-up (expm, eigenvectors) cached yet.

@@ -130,7 +130,8 @@ def summarize(results) -> dict:
     for r, t in zip(results, total):
         per_control.setdefault(r.get("control", "?"), []).append(t)
     raf = [r.get("raf", 0) for r in results]
-    return {"raf": statistics.median(raf), "raf_p90": pct(raf, 0.9), "per_control": {c: round(statistics.median(v), 1) for c, v in per_control.items()},
+    return {"raf": med(raf), "raf_p90": pct(raf, 0.9),
+            "per_control": {c: round(med(v), 1) for c, v in per_control.items()},
             "n": len(total), "median": med(total), "p90": pct(total, 0.9),
             "msgs": med(msgs), "kinds": {k: round(v, 2) for k, v in sorted(kinds.items())},
             "max": max(total), "compute": med(compute), "cpu": med(compute_cpu),
