@@ -95,13 +95,15 @@ def status(url: str, path: str) -> int:
 def test_the_course_environment_installs_the_student_settings():
     pins = (ROOT / "environment.txt").read_text(encoding="utf-8").split()
     assert "./jupyter-settings" in pins, "environment.txt does not install jupyter-settings/"
-    installed = Path(sys.prefix) / "etc" / "jupyter"
-    for source, target in (("page_config.json", "labconfig/page_config.d/suspension-course.json"),
+    etc = Path(sys.prefix) / "etc" / "jupyter"
+    lab = Path(sys.prefix) / "share" / "jupyter" / "lab" / "settings"
+    for source, target in (("page_config.json",
+                            etc / "labconfig/page_config.d/suspension-course.json"),
                            ("jupyter_server_config.json",
-                            "jupyter_server_config.d/suspension-course.json")):
-        assert (installed / target).is_file(), \
-            f"{target} not installed: run pip install -r environment.txt"
-        assert json.loads((installed / target).read_text()) == json.loads(
+                            etc / "jupyter_server_config.d/suspension-course.json"),
+                           ("lab-overrides.json", lab / "overrides.d/suspension-course.json")):
+        assert target.is_file(), f"{target} not installed: run pip install -r environment.txt"
+        assert json.loads(target.read_text()) == json.loads(
             (SETTINGS / "student" / source).read_text()), f"{target} is not the checkout's"
 
 
@@ -123,6 +125,21 @@ def test_a_students_jupyterlab_has_no_grading_tools(servers):
     assert NBGRADER in [e["name"] for e in config["federated_extensions"]]
     assert status(url, "/formgrader") == 404, "the formgrader is served to a student"
     assert status(url, "/lab") == 200
+
+
+def test_a_students_notebook_toolbar_has_no_kernel_indicator(servers):
+    """The course's default (jupyter-settings/student/lab-overrides.json) as JupyterLab
+    serves it: the notebook toolbar's item "executionProgress" (the kernel's busy/idle
+    circle and its progress ring) is disabled; the status bar still names the state."""
+    url = servers["student"]
+    with urllib.request.urlopen(f"{url}/lab/api/settings/@jupyterlab/notebook-extension:panel"
+                                f"?token={TOKEN}", timeout=30) as response:
+        setting = json.loads(response.read())
+    # JupyterLab applies overrides to the schema's defaults, which the page then uses.
+    default = setting["schema"]["properties"]["toolbar"]["default"]
+    assert {"name": "executionProgress", "disabled": True} in default, default
+    names = [item["name"] for item in setting["schema"]["jupyter.lab.toolbars"]["Notebook"]]
+    assert "executionProgress" in names, names  # the item the setting names still exists
 
 
 def test_an_instructors_jupyterlab_has_them(servers):
