@@ -100,6 +100,8 @@ def run_all_cells(page, n_code_cells: int, n_hidden: int = 0) -> list[str]:
         running = any("*" in p for p in prompts)
         # An error cancels the cells after it: their prompts stay "[ ]".
         done = (numbered or (dom_errors(page) and not running)) and kernel_idle(page)
+        # A cell JupyterLab has not attached yet has no prompt: wait for it.
+        done = done and len(prompts) >= n_code_cells
         return prompts if done else None
 
     prompts = wait_for(finished, RUN_ALL_TIMEOUT, "Run All to finish (all prompts [n], idle)")
