@@ -231,14 +231,24 @@ def test_reused_results_give_the_picture_of_a_fresh_explorer(make, moves):
     class, the reference car's runs) gives exactly what a fresh explorer computes."""
     from suspension.explorers.design import DesignExplorer
 
-    e = {"rough": RoughRoadExplorer, "design": DesignExplorer}[make]()
+    kind = {"rough": RoughRoadExplorer, "design": DesignExplorer}[make]
+
+    class Fresh(kind):
+        """Compared by its moving artists' data and status line only: its static
+        layer (axes, ticks, labels; the rough road's five, drawn ahead) is not
+        drawn, which took most of a fresh explorer's time."""
+
+        def _draw_static_layer(self):
+            self._background, self._background_changed = "not drawn", False
+
+    e = kind()
     for name, value in moves:
         e.controls[name].value = value
         values = e.values()
         if make == "rough":
-            fresh = RoughRoadExplorer(**values)
+            fresh = Fresh(**values)
         else:  # its sliders start from the reference car: set them after
-            fresh = DesignExplorer(road_class=values["road_class"], speed=values["speed"])
+            fresh = Fresh(road_class=values["road_class"], speed=values["speed"])
             fresh.controls["f_n"].value, fresh.controls["zeta"].value = values["f_n"], values["zeta"]
         (d1, m1), (d2, m2) = _picture(e), _picture(fresh)
         assert m1 == m2
