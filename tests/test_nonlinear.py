@@ -48,7 +48,7 @@ def test_linear_parts_reproduce_the_linear_quarter_car_models(car):
             np.testing.assert_allclose(res[name], lin[name], rtol=0, atol=1e-9)
             np.testing.assert_allclose(res[f"{name}_dot"], lin[f"{name}_dot"], rtol=0, atol=1e-8)
         assert res.events == ()
-        static = -car._tire_stiffness() * car.static_equilibrium(GRAVITY)["Zu"] \
+        static = -car.Ku * car.static_equilibrium(GRAVITY)["Zu"] \
             if isinstance(car, SeatQuarterCar) else (car.Ms + car.Mu) * GRAVITY
         np.testing.assert_allclose(res["tire_contact_force"], static + lin["tire_force"],
                                    rtol=1e-12, atol=1e-6)

@@ -45,14 +45,11 @@ from typing import NamedTuple
 import numpy as np
 import sympy as sm
 
-from . import _engine as _nl
 from ._linear import Derivation, LinearModel
-from .declaration import Body, Dashpot, Declaration, Spring, Tire
+from .declaration import Body, Dashpot, Declaration, DeclaredModel, Spring, Tire, simulate_with_parts
 from ._model import check_value, parameter
-from .constants import GRAVITY
-from .parts import BumpStop, Damper
 from .roads import time_profile
-from .results import FrequencyResponse, NonlinearResult, RideSignals, SimulationResult
+from .results import FrequencyResponse, RideSignals, SimulationResult
 
 __all__ = ["SeatQuarterCar", "ReportSeatQuarterCar", "report_equations", "report_typos",
            "Typo"]
@@ -125,22 +122,14 @@ class _SeatCarBase(LinearModel):
         if damper is None and bump_stop is None and not tire_lift_off:
             return self._simulate_linear({"Zr": road}, t, breakpoints=breakpoints,
                                          signals=signals)
-        owner = type(self).__name__
         if not isinstance(self, SeatQuarterCar):
-            raise ValueError(f"{owner}.simulate: damper, bump_stop and tire_lift_off need the "
-                             f"derived model SeatQuarterCar (the printed equations' typos "
-                             f"do not place a suspension between body and wheel)")
-        system = _nl.linear_model_system(
-            self, suspensions=[("", (0.0, 1.0, -1.0), self.bs)],
-            tires=[("", (0.0, 0.0, 1.0), (1.0,), self._tire_stiffness(), 0.0)],
-            dampers=_nl.per_suspension(damper, 1, "damper", Damper, owner),
-            bump_stops=_nl.per_suspension(bump_stop, 1, "bump_stop", BumpStop, owner),
-            lift_off=_nl.check_lift_off(tire_lift_off, owner), gravity=GRAVITY)
-        run = _nl.simulate(system, {"Zr": road}, self.inputs, t, breakpoints)
-        values, units = _nl.nonlinear_result(self, system, run)
-        (tire,) = [law for law in system.laws if law.part == "tire"]
-        values["tire_force"] = values["tire_contact_force"] - tire.preload
-        return self._select(NonlinearResult(t, values, units, run.events), signals)
+            raise ValueError(f"{type(self).__name__}.simulate: damper, bump_stop and "
+                             f"tire_lift_off need the derived model SeatQuarterCar (the printed "
+                             f"equations' typos do not place a suspension between body and wheel)")
+        # The links (suspension, tire) are the declared elements' deflections.
+        result = simulate_with_parts(self, {"Zr": road}, t, breakpoints, damper=damper,
+                                     bump_stop=bump_stop, tire_lift_off=tire_lift_off)
+        return self._select(result, signals)
 
     def frequency_response(self, f, *, speed=None) -> FrequencyResponse:
         """Complex steady-state response per meter of road at frequencies ``f`` [Hz].
@@ -154,21 +143,6 @@ class _SeatCarBase(LinearModel):
             check_value(f"{type(self).__name__}.frequency_response", "speed", speed, "m/s")
         f = np.asarray(f, dtype=float)
         return self._frequency_response(f, {"Zr": np.ones(f.shape, dtype=complex)})
-
-    def _tire_stiffness(self) -> float:
-        """The stiffness [N/m] between wheel and road in this model's equations."""
-        return self.Ku
-
-    def _extra_signals(self, q, qd, qdd, u, ud) -> dict:
-        # Signal names shared by every quarter-car model (see the QuarterCar docstring); all linear in q and u.
-        return {
-            "suspension_deflection": (q["Zs"] - q["Zu"], "m"),
-            "tire_deflection": (q["Zu"] - u["Zr"], "m"),
-            "tire_force": (self._tire_stiffness() * (u["Zr"] - q["Zu"]), "N"),
-            "body_acceleration": (qdd["Zs"], "m/s^2"),
-            "seat_deflection": (q["Zse"] - q["Zs"], "m"),
-            "seat_acceleration": (qdd["Zse"], "m/s^2"),
-        }
 
     # --- characteristic values ------------------------------------------------
     @property
@@ -201,7 +175,7 @@ class _SeatCarBase(LinearModel):
 
 
 @dataclasses.dataclass(frozen=True)
-class SeatQuarterCar(_SeatCarBase):
+class SeatQuarterCar(DeclaredModel, _SeatCarBase):
     """Three-mass quarter car: seat with driver on the body, body on the wheel, wheel on the road.
 
         Mse  seat and driver mass [kg]            Kse  seat stiffness [N/m]
@@ -224,17 +198,22 @@ class SeatQuarterCar(_SeatCarBase):
 
     ride_signals = RideSignals("seat_acceleration", ("tire_force",), ("suspension_deflection",),
                                extra={"seat_travel_rms": "seat_deflection"})
+    # Read off the declaration (see DeclaredModel); the names every quarter car shares.
+    signal_spec = {
+        "suspension_deflection": ("deflection", "spring"),
+        "tire_deflection": ("deflection", "tire"),
+        "tire_force": ("force", "wheel", ("tire",)),
+        "body_acceleration": ("acceleration", "body"),
+        "seat_deflection": ("deflection", "seat_spring"),
+        "seat_acceleration": ("acceleration", "seat"),
+    }
+    # The suspension's damper and the tire take lesson 09's nonlinear parts (the seat stays linear).
+    part_suffixes = {"damper": "", "tire": ""}
 
     @classmethod
-    def declaration(cls) -> Declaration:
+    def _declare(cls) -> Declaration:
         """The seat, body and wheel, and the parts between them (:mod:`suspension.declaration`)."""
         return _declaration()
-
-    @classmethod
-    def _derive(cls) -> Derivation:
-        # Each spring or damper pushes its upper end up when compressed and
-        # pulls it down when extended; the lower end feels the reaction.
-        return cls.declaration().newton_euler()
 
     @classmethod
     def equations_about_equilibrium(cls) -> list:
@@ -361,8 +340,17 @@ class ReportSeatQuarterCar(_SeatCarBase):
         return Derivation(t=t, coordinates=coords, parameters=dict(p), inputs=(Zr,),
                           gravity=None, equations=eqs)
 
-    def _tire_stiffness(self) -> float:
-        return self.Ks
+    def _extra_signals(self, q, qd, qdd, u, ud) -> dict:
+        # The printed equations are not a declaration: the same names as SeatQuarterCar's,
+        # with the printed tire stiffness Ks (all linear in q and u).
+        return {
+            "suspension_deflection": (q["Zs"] - q["Zu"], "m"),
+            "tire_deflection": (q["Zu"] - u["Zr"], "m"),
+            "tire_force": (self.Ks * (u["Zr"] - q["Zu"]), "N"),
+            "body_acceleration": (qdd["Zs"], "m/s^2"),
+            "seat_deflection": (q["Zse"] - q["Zs"], "m"),
+            "seat_acceleration": (qdd["Zse"], "m/s^2"),
+        }
 
     def natural_frequencies(self) -> np.ndarray:
         M, _, K = self.matrices()
