@@ -89,6 +89,36 @@ def keep_images(what: str, *pngs: bytes) -> str:
 
 
 # --- controls --------------------------------------------------------------------
+class Node:
+    """A page element held by its handle, with the few Locator calls the driver
+    makes (``locator``, ``count``, ``evaluate``, ``press``, ...), each of which
+    searches only below this element.
+
+    A Playwright locator finds its element again at every call, searching the whole
+    document and every shadow root in script (JupyterLab's toolbars are web
+    components): 20-25 ms per call in a lesson page with every cell rendered (18,000
+    elements), against 1.5 ms on a handle, and a move makes 8-10 such calls. The
+    explorer's elements stay in place while it is moved (ipywidgets updates its
+    views, it does not replace them).
+    """
+
+    def __init__(self, handle):
+        self.handle = handle
+
+    def locator(self, selector: str) -> "Node":
+        """The first element below this one matching ``selector`` (count() 0 if none)."""
+        return Node(self.handle.query_selector(selector) if self.handle else None)
+
+    def all(self, selector: str) -> list["Node"]:
+        return [Node(h) for h in self.handle.query_selector_all(selector)]
+
+    def count(self) -> int:
+        return 0 if self.handle is None else 1
+
+    def __getattr__(self, name):  # evaluate, press, fill, input_value, inner_text, ...
+        return getattr(self.handle, name)
+
+
 def is_dropdown(control) -> bool:
     return control.locator("select").count() > 0
 
@@ -187,7 +217,7 @@ _PICTURE = """async (figure, [oldSrc, timeoutMs]) => {
 
 
 def options(dropdown) -> list[str]:
-    return [o.get_attribute("value") for o in dropdown.locator("option").all()]
+    return dropdown.evaluate("c => [...c.querySelectorAll('option')].map((o) => o.value)")
 
 
 @dataclass
@@ -198,12 +228,13 @@ class ExplorerDriver:
     page: object
     server: object      # conftest.LabServer
     notebook: str       # the served notebook's name, to find its kernel
-    explorer: object    # locator of the explorer's VBox
+    explorer: object    # locator of the explorer's VBox (then held as a Node)
     read: dict = None
     notes: list = field(default_factory=list)  # controls visible only in another state
     helped: list = field(default_factory=list)  # (control, option) that made one visible
 
     def __post_init__(self):
+        self.explorer = Node(self.explorer.element_handle())
         self.image = self.explorer.locator(".suspension-figure")
         self.read = self.picture()
 
@@ -396,7 +427,7 @@ class ExplorerDriver:
 
     def exercise_all(self) -> int:
         """Exercise every slider and dropdown; return how many there are."""
-        controls = self.explorer.locator(".suspension-control").all()
+        controls = self.explorer.all(".suspension-control")
         for control in controls:
             self.exercise(control, [c for c in controls if c is not control])
         return len(controls)

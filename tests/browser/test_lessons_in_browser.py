@@ -87,6 +87,27 @@ def open_notebook(page, server, name: str) -> None:
     wait_for(lambda: kernel_idle(page), KERNEL_START_TIMEOUT, f"kernel idle for {name}")
 
 
+# Run All's progress, read in one call with the page's own queries. A Playwright
+# locator searches the whole document and every shadow root in script (JupyterLab's
+# toolbars are web components): 20-25 ms per locator in a lesson page with every cell
+# rendered, and the poll below runs every 50 ms; this takes a few ms. Error outputs as
+# ERROR_OUTPUTS finds them (dom_errors, which reports them, still uses those); the text of
+# other outputs is not read here (an animation's output holds megabytes of frames).
+_RUN_STATE = """([prompt, idle]) => {
+    const prompts = [...document.querySelectorAll(prompt)].map((p) => p.textContent);
+    const error = [...document.querySelectorAll('.jp-OutputArea-output')].some((o) => {
+        const mime = o.dataset.mimeType || '';
+        if (mime === 'application/vnd.jupyter.error') return true;
+        if (mime === 'application/vnd.jupyter.stderr') return o.textContent.includes('Traceback');
+        if (mime.startsWith('text/html') || mime.startsWith('image/')) return false;
+        const text = o.textContent;
+        return text.includes('Error displaying widget') || text.includes('Error rendering output');
+    });
+    const bar = document.querySelector('#jp-main-statusbar');
+    return {prompts, error, idle: !!bar && bar.innerText.includes(idle)};
+}"""
+
+
 def run_all_cells(page, n_code_cells: int, n_hidden: int = 0) -> list[str]:
     """Run All; return the prompts once the run has ended (stopped by an error or not).
     ``n_hidden`` cells have collapsed inputs, whose prompts stay unnumbered: the saved
@@ -95,11 +116,12 @@ def run_all_cells(page, n_code_cells: int, n_hidden: int = 0) -> list[str]:
     page.locator(".lm-Menu-itemLabel", has_text=re.compile(r"^Run All Cells$")).click()
 
     def finished():
-        prompts = page.locator(PROMPT).all_text_contents()  # also for cells skipped by content-visibility
+        now = page.evaluate(_RUN_STATE, [PROMPT, KERNEL_IDLE])
+        prompts = now["prompts"]  # also for cells skipped by content-visibility
         numbered = sum(bool(re.fullmatch(r"\[\d+\]:", p.strip())) for p in prompts) >= len(prompts) - n_hidden
         running = any("*" in p for p in prompts)
         # An error cancels the cells after it: their prompts stay "[ ]".
-        done = (numbered or (dom_errors(page) and not running)) and kernel_idle(page)
+        done = (numbered or (now["error"] and not running)) and now["idle"]
         # A cell JupyterLab has not attached yet has no prompt: wait for it.
         done = done and len(prompts) >= n_code_cells
         return prompts if done else None
