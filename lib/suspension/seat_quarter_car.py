@@ -46,7 +46,8 @@ import numpy as np
 import sympy as sm
 
 from ._linear import Derivation, LinearModel
-from .declaration import Body, Dashpot, Declaration, DeclaredModel, Spring, Tire, simulate_with_parts
+from .declaration import (Body, Dashpot, Declaration, DeclaredModel, Spring, Tire,
+                          simulate_with_parts)
 from ._model import check_value, parameter
 from .roads import time_profile
 from .results import FrequencyResponse, RideSignals, SimulationResult
