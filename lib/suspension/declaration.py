@@ -737,6 +737,21 @@ class DeclaredModel(LinearModel):
                     extension=lambda q: extension(q, p_vals),
                     jacobian=lambda q: jacobian(q, p_vals))
 
+    def _tire_links(self) -> list:
+        """The engine's tires: ``(suffix, row over q, row over the road inputs,
+        stiffness, damping)`` of every declared :class:`Tire` in ``part_suffixes``,
+        in declaration order. A tire's deflection is linear at any angle (the wheel
+        and the road move vertically), so these rows serve the large-angle runs too."""
+        decl = self.declaration()
+        _, E = self._linear_maps()
+        n, values = len(self.coordinates), self.parameters()
+        links = []
+        for i, e in enumerate(decl.elements):
+            if isinstance(e, Tire) and e.name in self.part_suffixes:
+                k, c = decl.element_rate(e, values)
+                links.append((self.part_suffixes[e.name], E[i, :n], -E[i, n:], k, c))
+        return links
+
     def _extra_signals(self, q, qd, qdd, u, ud) -> dict:
         # Linear in every argument (the frequency response reuses it): each signal
         # is a row of the declaration's maps times (q, u), (q', u') or (q'', 0).
@@ -832,17 +847,11 @@ def simulate_with_parts(model: DeclaredModel, roads: dict, t, breakpoints, *, da
     values = model.parameters()
     names = [e.name for e in decl.elements]
     dashpots = [e for e in decl.elements if isinstance(e, Dashpot) and e.name in model.part_suffixes]
-    tires = [e for e in decl.elements if isinstance(e, Tire) and e.name in model.part_suffixes]
     labels = [model.part_suffixes[e.name].lstrip("_") for e in dashpots]
     suspensions = [(model.part_suffixes[e.name], E[names.index(e.name), :n], values[e.damping])
                    for e in dashpots]
-    tire_links = []
-    for e in tires:
-        row = E[names.index(e.name)]
-        k, c = decl.element_rate(e, values)
-        tire_links.append((model.part_suffixes[e.name], row[:n], -row[n:], k, c))
     system = _engine.linear_model_system(
-        model, suspensions=suspensions, tires=tire_links,
+        model, suspensions=suspensions, tires=model._tire_links(),
         dampers=_engine.per_suspension(damper, len(dashpots), "damper", Damper, owner,
                                        labels if len(labels) > 1 else None),
         bump_stops=_engine.per_suspension(bump_stop, len(dashpots), "bump_stop", BumpStop,

@@ -410,7 +410,7 @@ class HalfCar(DeclaredModel):
         gravity g [m/s^2]); the suspensions are links along the declared dampers
         at any angle, Delta_s = Zb + x sin(theta) - Zu (x = a, -b, from the
         declaration), so a part acts through the lever arm x cos(theta), as in
-        the Euler equation.
+        the Euler equation; the tires are the declared ones (vertical at any angle).
         """
         rhs = _nonlinear_rhs(type(self))
         # By name, in the order the nonlinear equations were lambdified in.
@@ -424,8 +424,7 @@ class HalfCar(DeclaredModel):
                  for suffix in ("_front", "_rear")]
         return _nl.linear_model_system(
             self, suspensions=[("_front", None, self.Cdf), ("_rear", None, self.Cdr)],
-            tires=[("_front", (0.0, 0.0, 1.0, 0.0), (1.0, 0.0), self.Ktf, 0.0),
-                   ("_rear", (0.0, 0.0, 0.0, 1.0), (0.0, 1.0), self.Ktr, 0.0)],
+            tires=self._tire_links(),
             dampers=dampers, bump_stops=bump_stops, lift_off=lift_off, gravity=GRAVITY,
             links=links, base=base)
 

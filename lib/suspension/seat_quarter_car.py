@@ -71,7 +71,8 @@ def _symbols():
 
 @dataclasses.dataclass(frozen=True)
 class _SeatCarBase(LinearModel):
-    """Fields, simulation and signals shared by the derived and the printed model."""
+    """Fields, simulation and frequency response shared by the derived and the printed model
+    (each model has its own signals: the declaration's, or the printed equations')."""
 
     Mse: float = parameter("kg", "seat and driver mass")
     Ms: float = parameter("kg", "sprung mass")
