@@ -8,9 +8,15 @@ that must be graded is autograded once, in two nbgrader courses copied from
 two never contend for one SQLite file; each pass is one kernel at a time):
 
 * ``solutions``: student ``solutions`` submitted every lesson's source version
-  (the worked solutions), and student ``partly`` lessons 01 and 02 with PARTLY's
-  answers (right, wrong or missing);
-* ``unanswered``: student ``unanswered`` submitted every lesson's release untouched.
+  (the worked solutions);
+* ``unanswered``: student ``unanswered`` submitted every lesson's release untouched,
+  and student ``partly`` lessons 01 and 02 with PARTLY's answers (right, wrong or
+  missing): eleven notebooks to grade in each course, so the two passes end together.
+
+The passes run at a lower CPU priority (``nice``) than the rest of the session: they
+are needed only by the editions' tests, so they take the cores the other work leaves
+and finish the session's work, on both cores, instead of holding back the site, whose
+tests would otherwise wait for them on one core.
 
 The toy class of the tests (three students, lessons 01 and 02, graded and given
 feedback) is ``solutions`` (the right student), ``partly`` and ``unanswered``
@@ -44,7 +50,7 @@ LESSONS = sorted((ROOT / "notebooks").glob("[0-9][0-9]-*.ipynb"))
 WORK = BUILD / "editions-test"
 CLASS = ("01-damped-oscillation", "02-moment-of-inertia-and-radius-of-gyration")
 # The class's students: where each one's submissions are graded (course, student).
-CLASS_STUDENTS = {"right": ("solutions", "solutions"), "partly": ("solutions", "partly"),
+CLASS_STUDENTS = {"right": ("solutions", "solutions"), "partly": ("unanswered", "partly"),
                   "nothing": ("unanswered", "unanswered")}
 # The partly right student's answers, by lesson and exercise: the worked solution ("right"),
 # a planted mistake (code), or nothing (None). Each is asserted by its points in the tests.
@@ -66,6 +72,9 @@ PASS = ("import subprocess, sys\n"
         " assignment])\n"
         "sys.exit(code)\n")
 PASS_TIMEOUT = 1800  # s; about 3-4 min each on 2 busy cores
+# CPU priority of the passes (added to the session's; see the module docstring). nice 10
+# would leave them 10 % of a core while the rest runs; 5 leaves them about a quarter.
+PASS_NICE = 5
 
 
 _ENVIRON: dict = {}
@@ -125,8 +134,8 @@ def courses(tmp: Path) -> dict:
         made[name] = course
     sol, una = made["solutions"], made["unanswered"]
     _submit(sol, "solutions", stems, lambda stem: _read(sol, "source", stem))
-    _submit(sol, "partly", CLASS, lambda stem: partly_answered(sol, stem))
     _submit(una, "unanswered", stems, lambda stem: _read(una, "release", stem))
+    _submit(una, "partly", CLASS, lambda stem: partly_answered(una, stem))
     return made
 
 
@@ -156,17 +165,20 @@ def _autograde(built: dict) -> dict:
     started, procs = time.perf_counter(), {}
     for name, course in made.items():
         log = open(tmp / f"{name}.log", "w")
-        procs[name] = (subprocess.Popen([sys.executable, "-c", PASS, *CLASS], cwd=course, env=env(),
+        niced = ["nice", "-n", str(PASS_NICE)] if shutil.which("nice") else []
+        procs[name] = (subprocess.Popen([*niced, sys.executable, "-c", PASS, *CLASS], cwd=course, env=env(),
                                         stdout=log, stderr=subprocess.STDOUT), log, time.perf_counter())
-    out = {}
-    for name, (proc, log, t0) in procs.items():
-        try:
-            rc = proc.wait(timeout=PASS_TIMEOUT)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            rc = proc.wait()
+    out, ended = {}, {}
+    while len(ended) < len(procs):  # each pass's own end (a wait in turn would time the later)
+        for name, (proc, _, t0) in procs.items():
+            if name not in ended and proc.poll() is not None:
+                ended[name] = time.perf_counter() - t0
+            elif name not in ended and time.perf_counter() - t0 > PASS_TIMEOUT:
+                proc.kill()
+        time.sleep(0.5)
+    for name, (proc, log, _) in procs.items():
         log.close()
-        out[name] = {"folder": made[name], "rc": rc, "seconds": time.perf_counter() - t0,
+        out[name] = {"folder": made[name], "rc": proc.wait(), "seconds": ended[name],
                      "log": (tmp / f"{name}.log").read_text()}
     out["wall_seconds"] = time.perf_counter() - started
     (BUILD / "editions-test-timing.json").write_text(json.dumps(

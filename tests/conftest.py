@@ -23,8 +23,10 @@ def pytest_configure(config):
     _relay.watch_parent()  # in the browser tests' own pytest only
 
 
-# Tests that wait for background work run after the others, those that wait longest last.
-BACKGROUND = (({"lesson_runs"}, 2), ({"built", "runs"}, 3), ({"site"}, 4), ({"site_url"}, 5))
+# Tests that wait for background work run after the others, those that wait longest last:
+# the site (built from the lessons' runs) before the editions' autograde passes, which run at
+# a lower CPU priority (_editions) and are the session's last work.
+BACKGROUND = (({"lesson_runs"}, 2), ({"built"}, 3), ({"site"}, 4), ({"site_url"}, 5), ({"runs"}, 6))
 
 
 def _rank(item) -> int:

@@ -176,8 +176,8 @@ def test_a_toy_class_is_graded_per_student_and_per_exercise(runs):
     """Three students, lessons 01 and 02, through `nbgrader autograde` and `generate_feedback`:
     the worked solutions earn every point, the untouched release none, and the partly right
     student exactly the points of the answers PARTLY gives right (a wrong shortcut, a flipped
-    damper sign in a derivation and a missing answer earn nothing). The right and the partly
-    right student are graded in one course, side by side (_editions)."""
+    damper sign in a derivation and a missing answer earn nothing). The partly right student
+    and the one who answered nothing are graded in one course, side by side (_editions)."""
     from nbgrader.api import Gradebook
 
     for name in {course for course, _ in CLASS_STUDENTS.values()}:

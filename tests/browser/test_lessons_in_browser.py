@@ -42,7 +42,29 @@ from .conftest import NOTEBOOK_DIR, lesson_notebooks
 
 pytestmark = pytest.mark.browser
 
-NOTEBOOKS = lesson_notebooks()
+# Seconds each lesson's test took in CI, two lessons at a time on two busy cores (commit
+# 2e698f0); a lesson not listed counts as the median. Only the tests' order depends on them.
+CI_SECONDS = {"01": 124, "02": 89, "03": 125, "04": 144, "05": 286, "06": 291, "07": 91,
+              "08": 61, "09": 142, "10": 82}
+
+
+def in_two_queues(notebooks: list) -> list:
+    """The lessons in the order for two pytest-xdist workers under ``--dist worksteal``,
+    which hands each worker one half of the list, in order, and lets a worker whose half is
+    done take the end of the other's queue: the lessons by their CI time, longest first,
+    dealt to the two halves in turn (0, 1, 1, 0, 0, 1, ...), each half longest first. Each
+    worker starts on a long lesson and ends on short ones the other can take; in teaching
+    order, lesson 05 (with 06 the longest, 16 controls each) ran last on one worker while
+    the other had nothing left to do."""
+    median = sorted(CI_SECONDS.values())[len(CI_SECONDS) // 2]
+    ranked = sorted(notebooks, key=lambda nb: -CI_SECONDS.get(nb.name[:2], median))
+    halves = ([], [])
+    for i, nb in enumerate(ranked):
+        halves[(i + 1) // 2 % 2].append(nb)
+    return halves[0] + halves[1]
+
+
+NOTEBOOKS = in_two_queues(lesson_notebooks())
 
 KERNEL_START_TIMEOUT = 120.0  # s, page load and kernel start on a loaded machine
 RUN_ALL_TIMEOUT = 300.0       # s, lessons run in well under a minute under nbmake
@@ -151,10 +173,6 @@ def saved_errors(page, server, name: str) -> list[str]:
 
 
 # --- the test ------------------------------------------------------------------
-def test_lesson_notebooks_exist():
-    assert NOTEBOOKS, f"no lesson notebooks ({NOTEBOOK_DIR}/NN-*.ipynb) to test in the browser"
-
-
 @pytest.mark.parametrize("notebook", NOTEBOOKS, ids=[nb.stem for nb in NOTEBOOKS])
 def test_lesson_in_browser(notebook, lab_page, lab_server, record_timing):
     page = lab_page
@@ -197,3 +215,8 @@ def test_lesson_in_browser(notebook, lab_page, lab_server, record_timing):
     record_timing(done - start, f"open + Run All {ran - start:.1f} s, {len(explorers)} "
                                 f"explorer(s), {controls} controls moved in {done - ran:.1f} s"
                                 + "".join(f"; {note}" for note in notes))
+
+
+# After the lessons' tests, so that the two halves of the lessons are the workers' queues.
+def test_lesson_notebooks_exist():
+    assert NOTEBOOKS, f"no lesson notebooks ({NOTEBOOK_DIR}/NN-*.ipynb) to test in the browser"
