@@ -24,9 +24,11 @@ def pytest_configure(config):
 
 
 # Tests that wait for background work run after the others, those that wait longest last:
-# the site (built from the lessons' runs) before the editions' autograde passes, which run at
-# a lower CPU priority (_editions) and are the session's last work.
-BACKGROUND = (({"lesson_runs"}, 2), ({"built"}, 3), ({"site"}, 4), ({"site_url"}, 5), ({"runs"}, 6))
+# the site (built from the lessons' runs), then its browser tests while its PDF prints (in the
+# build's thread, _site), then the PDF's tests, and last the editions' autograde passes,
+# which run at a lower CPU priority (_editions) and are the session's filler work.
+BACKGROUND = (({"lesson_runs"}, 2), ({"built"}, 3), ({"site"}, 4), ({"site_url"}, 5),
+              ({"course_pdf"}, 6), ({"runs"}, 7))
 
 
 def _rank(item) -> int:
