@@ -44,7 +44,7 @@ def notebook_source() -> dict:
 
 
 def main(moves="36"):
-    with lab_and_browser(student_settings=True) as (server, browser):
+    with lab_and_browser() as (server, browser):
         notebook = server.root / "00-costs.ipynb"
         notebook.write_text(json.dumps(notebook_source()))
         results = measure_lesson(server, browser, notebook, int(moves) * len(VARIANTS))

@@ -196,7 +196,7 @@ def explorer_rows(name: str, results: list[dict]) -> dict:
 
 def main(moves="40", pattern="[0-9][0-9]-*"):
     rows, explorers, floors = {}, {}, {}
-    with lab_and_browser(student_settings=True) as (server, browser):
+    with lab_and_browser() as (server, browser):
         for notebook in lessons(pattern):
             with_floor(server.root / notebook.name)
             start = time.monotonic()

@@ -16,7 +16,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from tests.browser.conftest import CHROMIUM, CHROMIUM_ARGS, NO_NEWS, running_lab  # noqa: E402
+from tests.browser.conftest import CHROMIUM, CHROMIUM_ARGS, running_lab  # noqa: E402
 from tests.browser.test_lessons_in_browser import (EXPLORER, code_cell_count,  # noqa: E402
                                                    hidden_input_count, open_notebook,
                                                    run_all_cells)
@@ -31,18 +31,14 @@ def lessons(pattern: str = "[0-9][0-9]-*") -> list[Path]:
 
 
 @contextlib.contextmanager
-def lab_and_browser(student_settings: bool = False):
+def lab_and_browser():
     """``(server, browser)``: one JupyterLab serving copies of the lessons, one Chromium.
-
-    student_settings  JupyterLab as a student has it (its default windowing
-                      mode, "contentVisibility": the browser skips the layout
-                      and paint of cells off screen), not the browser tests'
-                      "none" (every cell rendered, so that tests can read them)
-    """
+    JupyterLab has the browser tests' settings, which are a student's (its default
+    windowing mode, "contentVisibility": the browser skips the layout and paint of
+    cells off screen)."""
     from playwright.sync_api import sync_playwright
-    settings = NO_NEWS if student_settings else None
     with tempfile.TemporaryDirectory(prefix="suspension-browser-") as base, \
-            running_lab(Path(base), REPO / "notebooks", settings) as server, \
+            running_lab(Path(base), REPO / "notebooks") as server, \
             sync_playwright() as pw:
         browser = pw.chromium.launch(executable_path=str(CHROMIUM), headless=True,
                                      args=CHROMIUM_ARGS)

@@ -216,6 +216,30 @@ _PICTURE = """async (figure, [oldSrc, timeoutMs]) => {
 }""" % LOG_ITEM
 
 
+# Scroll an element into view and resolve once its box has kept its place for three
+# animation frames. JupyterLab's default windowing ("contentVisibility") lays out and
+# paints only the cells near the viewport; a cell scrolled into view takes its real height
+# a frame or two later and moves the cells below it, so a screenshot taken at once (as
+# Playwright's, which scrolls and then captures) would show what is now where the
+# explorer was.
+_SETTLE = """async (element, timeoutMs) => {
+    const frame = () => new Promise((r) => requestAnimationFrame(() => r()));
+    const deadline = performance.now() + timeoutMs;
+    let last = null, same = 0;
+    element.scrollIntoView({block: 'center'});
+    while (same < 3 && performance.now() < deadline) {
+        await frame();
+        const r = element.getBoundingClientRect();
+        const now = [r.top, r.left, r.width, r.height].join(' ');
+        if (now === last) { same++; continue; }
+        same = 0;
+        if (last !== null) element.scrollIntoView({block: 'center'});
+        last = now;
+    }
+    return same >= 3;
+}"""
+
+
 def options(dropdown) -> list[str]:
     return dropdown.evaluate("c => [...c.querySelectorAll('option')].map((o) => o.value)")
 
@@ -236,7 +260,12 @@ class ExplorerDriver:
     def __post_init__(self):
         self.explorer = Node(self.explorer.element_handle())
         self.image = self.explorer.locator(".suspension-figure")
+        self.settle()
         self.read = self.picture()
+
+    def settle(self) -> None:
+        """Scroll the explorer into view and wait until it stays put (``_SETTLE``)."""
+        self.explorer.evaluate(_SETTLE, 1e3 * IMAGE_TIMEOUT)
 
     # -- observing ----------------------------------------------------------------
     def picture(self, old_src=None, timeout: float = IMAGE_TIMEOUT, required: bool = True):
@@ -256,6 +285,7 @@ class ExplorerDriver:
     def check_composite(self) -> None:
         """The page's composite of the current frame (what the moves are judged on)
         against a real screenshot of the figure: the same picture."""
+        self.settle()
         png = self.screenshot()
         composite = self.image.evaluate(
             "f => new Promise((resolve) => { const w = f.querySelector('canvas').width,"

@@ -37,12 +37,14 @@ ARTIFACTS = Path(os.environ.get("SUSPENSION_BROWSER_ARTIFACTS",
                                 Path(tempfile.gettempdir()) / "suspension-browser-failures"))
 SERVER_START_TIMEOUT = 90.0  # s; a loaded 2-core machine needs ~10 s
 
-# JupyterLab user settings: no news toast over the page, and every cell kept
-# in the DOM (windowing would detach off-screen cells and hide their prompts).
+# JupyterLab user settings: no news toast over the page. The notebook's windowing is
+# JupyterLab's default, as a student has it: "contentVisibility" keeps every cell in the
+# DOM (prompts and outputs can be read) and lays out and paints only the cells near the
+# viewport (the driver scrolls an explorer into view and lets it settle, ``_driver``).
+# Opening a lesson costs Chromium about 2.5 s less than with every cell rendered ("none").
 NO_NEWS = {"@jupyterlab/apputils-extension/notification.jupyterlab-settings":
            {"fetchNews": "false", "checkForUpdates": False}}
-LAB_SETTINGS = NO_NEWS | {
-    "@jupyterlab/notebook-extension/tracker.jupyterlab-settings": {"windowingMode": "none"}}
+LAB_SETTINGS = NO_NEWS
 
 def lesson_notebooks() -> list[Path]:
     """Every lesson notebook, ``NN-name.ipynb``, in teaching order."""

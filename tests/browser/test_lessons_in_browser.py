@@ -111,8 +111,8 @@ def open_notebook(page, server, name: str) -> None:
 
 # Run All's progress, read in one call with the page's own queries. A Playwright
 # locator searches the whole document and every shadow root in script (JupyterLab's
-# toolbars are web components): 20-25 ms per locator in a lesson page with every cell
-# rendered, and the poll below runs every 50 ms; this takes a few ms. Error outputs as
+# toolbars are web components): 20-25 ms per locator in a lesson page of some 18,000
+# elements, and the poll below runs every 50 ms; this takes a few ms. Error outputs as
 # ERROR_OUTPUTS finds them (dom_errors, which reports them, still uses those); the text of
 # other outputs is not read here (an animation's output holds megabytes of frames).
 _RUN_STATE = """([prompt, idle]) => {
