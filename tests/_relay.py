@@ -15,7 +15,6 @@ from __future__ import annotations
 import json
 import os
 import re
-import shutil
 import signal
 import subprocess
 import sys
@@ -30,7 +29,6 @@ RELAYED = "tests/browser/test_lessons_in_browser.py::"
 CHILD = "SUSPENSION_RELAY_LOG"   # set in the child: where it writes its reports
 CHILD_TIMEOUT = 3600  # s
 WORKERS = "SUSPENSION_BROWSER_WORKERS"   # how many browsers run the lessons at once (default 2)
-NICE = 2  # the child's CPU priority, added to the session's (see Child)
 
 
 def wanted(config, items) -> bool:
@@ -88,12 +86,8 @@ class Child:
         # waiting for the page and the kernel, so two overlap well on two cores.
         workers = min(int(os.environ.get(WORKERS, "2")), len(nodeids))
         parallel = ["-p", "xdist", "-n", str(workers), "--dist", "worksteal"] if workers > 1 else []
-        # At a slightly lower CPU priority than this pytest: the tests here run one after the
-        # other, so they must not be what is left at the end on one core; the child's two
-        # workers can be (the autograde passes, lower still, fill in after both, _editions).
-        niced = ["nice", "-n", str(NICE)] if shutil.which("nice") else []
-        command = [*niced, sys.executable, "-m", "pytest", "-p", "no:cacheprovider", "-q",
-                   "-o", "addopts=-ra", *parallel, *nodeids]
+        command = [sys.executable, "-m", "pytest", "-p", "no:cacheprovider", "-q", "-o", "addopts=-ra",
+                   *parallel, *nodeids]
         self._log_file = open(self.log, "w")
         self.process = subprocess.Popen(command, cwd=ROOT, env=dict(environ, **{CHILD: str(self.reports)}),
                                         stdout=self._log_file, stderr=subprocess.STDOUT)
