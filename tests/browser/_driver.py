@@ -96,7 +96,7 @@ class Node:
 
     A Playwright locator finds its element again at every call, searching the whole
     document and every shadow root in script (JupyterLab's toolbars are web
-    components): 20-25 ms per call in a lesson page with every cell rendered (18,000
+    components): 20-25 ms per call in a lesson page with every cell in the DOM (18,000
     elements), against 1.5 ms on a handle, and a move makes 8-10 such calls. The
     explorer's elements stay in place while it is moved (ipywidgets updates its
     views, it does not replace them).
@@ -264,7 +264,8 @@ class ExplorerDriver:
         self.read = self.picture()
 
     def settle(self) -> None:
-        """Scroll the explorer into view and wait until it stays put (``_SETTLE``)."""
+        """Scroll the explorer into view and wait until it stays put (``_SETTLE``; if it
+        never does, the screenshot or the picture after this fails and says so)."""
         self.explorer.evaluate(_SETTLE, 1e3 * IMAGE_TIMEOUT)
 
     # -- observing ----------------------------------------------------------------
